@@ -1,0 +1,136 @@
+"""Gross-motion model of the motorcycle, written once as CasADi expressions (time domain).
+
+One rigid body (frame, rider, wheels) with toroidal tyres, rolling about the line of the crown
+centres at height ``rt``. Axes and signs (SAE, as the paper's figures): x forward, y right,
+z down; roll ``phi`` > 0 leans right, yaw rate ``r`` > 0 turns right, lateral forces > 0 push
+right, longitudinal forces > 0 drive forward. The derivation is in docs/model.md.
+
+States (time domain): u, v, r, phi, omega (= phi'), Ff, Fr, Sf, Sr.
+Controls: jFf = dFf/dt, jSf = dSf/dt, jSr = dSr/dt (their squares are the paper's penalties).
+The parameters enter as a CasADi vector so that one transcribed problem serves every
+parameter variation (sweeps warm-start, sensitivities come from the same NLP).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import casadi as ca
+import numpy as np
+
+from moto_exu.params import GrossParameters
+
+STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Sf", "Sr")
+CONTROLS = ("jFf", "jSf", "jSr")
+PARAMS = tuple(f.name for f in fields(GrossParameters))
+
+
+def param_vector(gross: GrossParameters) -> np.ndarray:
+    """Numeric parameter vector in the order of ``PARAMS``."""
+    return np.array([getattr(gross, k) for k in PARAMS], dtype=float)
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Typical magnitudes used to scale decision variables (SI)."""
+
+    u: float = 40.0
+    v: float = 1.0
+    r: float = 1.0
+    phi: float = 1.0
+    omega: float = 1.0
+    force: float = 1700.0  # about m g
+    jerk: float = 1.7e4  # N/s: a full-weight force change in 0.1 s
+
+
+class GrossMotion:
+    """Symbolic gross-motion model: dynamics, tyre loads, outputs, with parameters symbolic."""
+
+    def __init__(self) -> None:
+        self.x = ca.SX.sym("x", len(STATES))
+        self.c = ca.SX.sym("c", len(CONTROLS))
+        self.p = ca.SX.sym("p", len(PARAMS))
+        self._P = {k: self.p[i] for i, k in enumerate(PARAMS)}
+        self._X = {k: self.x[i] for i, k in enumerate(STATES)}
+        self._C = {k: self.c[i] for i, k in enumerate(CONTROLS)}
+        self.xdot, self.out = self._build()
+        args = [self.x, self.c, self.p]
+        self.f = ca.Function("gross_dynamics", args, [self.xdot], ["x", "c", "p"], ["xdot"])
+        self.outputs = ca.Function("gross_outputs", args, [ca.vertcat(*self.out.values())],
+                                   ["x", "c", "p"], ["y"])
+        self.output_names = tuple(self.out)
+
+    def loads(self, u, phi, Sx):
+        """Tyre loads Nf, Nr (N) from the pitch balance with the CoM's x acceleration
+        m a_Gx = Sx - drag (exact for the rigid body without pitch motion; docs/model.md)."""
+        P = self._P
+        H = P["rt"] + (P["h"] - P["rt"]) * ca.cos(phi)
+        drag = 0.5 * P["rho"] * P["CdA"] * u**2
+        n_tot = P["m"] * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2
+        transfer = (H * (Sx - drag) + drag * P["h_aero"]) / P["p"]
+        nf = n_tot * P["b"] / P["p"] - transfer
+        nr = n_tot * (P["p"] - P["b"]) / P["p"] + transfer
+        return nf, nr
+
+    def _build(self):
+        P, X, C = self._P, self._X, self._C
+        u, v, r, phi, om = X["u"], X["v"], X["r"], X["phi"], X["omega"]
+        Ff, Fr, Sf, Sr = X["Ff"], X["Fr"], X["Sf"], X["Sr"]
+        m, Ix, Iy, Iz, Ixz, Ie = P["m"], P["Ix"], P["Iy"], P["Iz"], P["Ixz"], P["Ie"]
+        a, b = P["p"] - P["b"], P["b"]
+        e = P["h"] - P["rt"]
+        s, c = ca.sin(phi), ca.cos(phi)
+        H = P["rt"] + e * c
+        drag = 0.5 * P["rho"] * P["CdA"] * u**2
+        n_tot = m * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2
+        rolling = P["f_roll"] * n_tot
+        Sx = Sf + Sr - rolling  # net longitudinal ground force, N
+        # Linear system A @ [u', v', r', phi''] = rhs (Newton x, y; roll; yaw), docs/model.md.
+        A = ca.SX.zeros(4, 4)
+        rhs = ca.SX.zeros(4)
+        A[0, 0], A[0, 2] = m, -m * e * s
+        rhs[0] = Sx - drag + m * v * r + 2 * m * e * c * r * om
+        A[1, 1], A[1, 3] = m, m * e * c
+        rhs[1] = Ff + Fr - m * u * r + m * e * s * r**2 + m * e * s * om**2
+        A[2, 2], A[2, 3] = -Ixz * c, Ix
+        rhs[2] = e * s * n_tot - H * (Ff + Fr) - (Iz - Iy) * s * c * r**2 - Ie * c * u * r
+        A[3, 0], A[3, 2], A[3, 3] = -Ie * s, Iy * s**2 + Iz * c**2, -Ixz * c
+        rhs[3] = (a * Ff - b * Fr + e * s * Sx - 2 * (Iy - Iz) * s * c * r * om
+                  - Ixz * s * om**2 + Ie * c * u * om)
+        acc = ca.solve(A, rhs)
+        du, dv, dr, dom = acc[0], acc[1], acc[2], acc[3]
+        nf, nr = self.loads(u, phi, Sx)
+        lam_r = (b * r - v) / u
+        dFr = u / P["sigma_r"] * ((P["C1_r"] * lam_r + P["C2_r"] * phi) * nr - Fr)
+        xdot = ca.vertcat(du, dv, dr, om, dom, C["jFf"], dFr, C["jSf"], C["jSr"])
+        # Steering angle from the front relaxation law (kinematic, small angles).
+        lam_f = (P["sigma_f"] / u * C["jFf"] + Ff) / (P["C1_f"] * nf) - P["C2_f"] / P["C1_f"] * phi
+        delta = lam_f + (v + a * r) / u
+        out = {"Nf": nf, "Nr": nr, "delta": delta,
+               "ax": (Sx - drag) / m,  # CoM longitudinal acceleration, m/s^2
+               "ay": (Ff + Fr) / m,  # CoM lateral acceleration, m/s^2
+               "lam_f": lam_f, "lam_r": lam_r, "H": H, "du": du, "dr": dr, "dv": dv,
+               "domega": dom}
+        return xdot, out
+
+
+def steady_turn_roll(gross: GrossParameters, u: float, ay: float) -> float:
+    """Roll angle (rad) of a steady turn at lateral acceleration ``ay`` (m/s^2), toroidal tyres
+    and the gyroscopic term, neglecting aerodynamics; solved from the roll balance."""
+    from scipy.optimize import brentq
+
+    e = gross.h - gross.rt
+    r = ay / u
+    m, g = gross.m, gross.g
+
+    def roll_balance(phi: float) -> float:
+        s, c = np.sin(phi), np.cos(phi)
+        H = gross.rt + e * c
+        return (e * s * m * g - H * m * ay - (gross.Iz - gross.Iy) * s * c * r**2
+                - gross.Ie * c * u * r)
+
+    sign = 1.0 if ay >= 0 else -1.0
+    if ay == 0:
+        return 0.0
+    return float(brentq(roll_balance, 0.0, sign * 1.5)) if sign > 0 else \
+        float(brentq(roll_balance, sign * 1.5, 0.0))

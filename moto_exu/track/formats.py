@@ -1,0 +1,292 @@
+"""Track files: TUMFTM racetrack-database CSV, fastest-lap XML and the native ``.track``.
+
+``load_track`` dispatches on the suffix, or resolves a shipped name from the data package
+``moto_exu.tracks_data``. Every reader raises :class:`TrackError` naming the file, the
+field and, where there is one, the line.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from pathlib import Path
+from xml.parsers import expat
+
+import numpy as np
+
+from moto_exu.track.geometry import Track, TrackError, from_centreline
+
+TUMFTM_COLUMNS = ("x_m", "y_m", "w_tr_right_m", "w_tr_left_m")
+NATIVE_COLUMNS = ("s_m", "kappa_1pm", "w_left_m", "w_right_m")
+NATIVE_KEYS = ("name", "closed", "x0_m", "y0_m", "psi0_rad")
+SUFFIXES = (".track", ".xml", ".csv")
+
+
+def _error(path, field, msg, line=None) -> TrackError:
+    where = f"{path}: field '{field}'" + (f", line {line}" if line is not None else "")
+    return TrackError(f"{where}: {msg}")
+
+
+def _number(text: str, path, field, line) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise _error(path, field, f"cannot parse number {text.strip()!r}", line) from None
+
+
+def _read_table(path: Path, columns, header_prefix_ok: bool):
+    """Comment lines, column header and rows of a commented CSV: (comments, cols, rows, lines).
+
+    The header is the first line naming ``columns[0]`` (it may start with '#' if
+    header_prefix_ok); ``rows`` maps each wanted column to a float array.
+    """
+    text = _read_text(path)
+    comments, header, rows, lines = [], None, [], []
+    for n, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        body = line.lstrip("#").strip()
+        is_header = header is None and columns[0] in [c.strip() for c in body.split(",")]
+        if is_header and (header_prefix_ok or not line.startswith("#")):
+            header = [c.strip() for c in body.split(",")]
+            continue
+        if line.startswith("#"):
+            comments.append((n, body))
+            continue
+        if header is None:
+            raise _error(path, "header", f"expected a header naming {', '.join(columns)}", n)
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) != len(header):
+            raise _error(path, "row", f"{len(fields)} values for {len(header)} columns", n)
+        rows.append(fields)
+        lines.append(n)
+    if header is None:
+        raise _error(path, "header", f"no header naming {', '.join(columns)}")
+    for c in columns:
+        if c not in header:
+            raise _error(path, c, f"missing column (header has {', '.join(header)})")
+    data = {c: np.array([_number(r[header.index(c)], path, c, n) for r, n in zip(rows, lines,
+                                                                                  strict=True)])
+            for c in columns}
+    return comments, data, np.array(lines)
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise TrackError(f"{path}: file not found") from None
+    except UnicodeDecodeError as exc:
+        raise TrackError(f"{path}: not a UTF-8 text file ({exc})") from None
+
+
+def _check_nan(path, data: dict, lines) -> None:
+    for field, arr in data.items():
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise _error(path, field, "value is NaN or infinite", int(lines[bad[0]]))
+
+
+def read_tumftm_csv(path, *, closed: bool = True, name: str | None = None) -> Track:
+    """Read a TUMFTM racetrack-database CSV (x_m, y_m, w_tr_right_m, w_tr_left_m; m).
+
+    Closed by default (the database's convention); pass closed=False for an open strip.
+    """
+    path = Path(path)
+    comments, d, lines = _read_table(path, TUMFTM_COLUMNS, header_prefix_ok=True)
+    _check_nan(path, d, lines)
+    source = "\n".join(c for _, c in comments) or f"TUMFTM CSV {path.name}"
+    return from_centreline(d["x_m"], d["y_m"], d["w_tr_left_m"], d["w_tr_right_m"],
+                           closed=closed, name=name or path.stem, source=source,
+                           where=str(path), lines=lines)
+
+
+def write_tumftm_csv(track: Track, path, ds: float | None = None) -> None:
+    """Write the centreline and widths as a TUMFTM CSV, sampled at the nodes or every ds m."""
+    s = track.s_nodes if ds is None else track.resampled(ds).s_nodes
+    if track.closed:
+        s = s[:-1]  # the database repeats no point: the last row connects to the first
+    x, y = track.position(s)
+    rows = np.column_stack([x, y, track.width_right(s), track.width_left(s)])
+    head = "".join(f"# {line}\n" for line in track.source.splitlines())
+    head += f"# track '{track.name}', {'closed' if track.closed else 'open'}, written by moto_exu\n"
+    body = "".join(f"{a:.4f},{b:.4f},{c:.4f},{e:.4f}\n" for a, b, c, e in rows)
+    Path(path).write_text(head + "# " + ",".join(TUMFTM_COLUMNS) + "\n" + body, encoding="utf-8")
+
+
+def read_native(path) -> Track:
+    """Read a native ``.track`` file (see docs/tracks.md)."""
+    path = Path(path)
+    comments, d, lines = _read_table(path, NATIVE_COLUMNS, header_prefix_ok=False)
+    keys, source = {}, []
+    for n, body in comments:
+        key, sep, value = body.partition(":")
+        key = key.strip()
+        if sep and key == "source":
+            source.append(value.strip())
+        elif sep and key in NATIVE_KEYS:
+            keys[key] = (value.strip(), n)
+    for key in NATIVE_KEYS:
+        if key not in keys:
+            raise _error(path, key, f"missing header line '# {key}: ...'")
+    closed_text, n = keys["closed"]
+    if closed_text.lower() not in ("true", "false"):
+        raise _error(path, "closed", f"expected true or false, got {closed_text!r}", n)
+    closed = closed_text.lower() == "true"
+    pose = [_number(keys[k][0], path, k, keys[k][1]) for k in ("x0_m", "y0_m", "psi0_rad")]
+    _check_nan(path, d, lines)
+    s, k, wl, wr = (d[c] for c in NATIVE_COLUMNS)
+    if closed and s.size and not np.allclose([k[0], wl[0], wr[0]], [k[-1], wl[-1], wr[-1]],
+                                             rtol=0.0, atol=1e-9):
+        raise _error(path, "kappa_1pm", "closed track: last row must repeat the first row's "
+                     "curvature and widths", int(lines[-1]))
+    if s.size and abs(s[0]) > 1e-9:
+        raise _error(path, "s_m", f"arc length must start at 0, got {s[0]}", int(lines[0]))
+    return Track(s, k, wl, wr, x0=pose[0], y0=pose[1], psi0=pose[2], closed=closed,
+                 name=keys["name"][0], source="\n".join(source), where=str(path), lines=lines)
+
+
+def write_native(track: Track, path) -> None:
+    """Write a native ``.track`` file: header keys, then s_m,kappa_1pm,w_left_m,w_right_m."""
+    head = [
+        "# moto_exu native track, format 1 (docs/tracks.md). SI units; kappa > 0 = left turn;",
+        "# x east, y north, psi counter-clockwise from +x; x, y by integrating kappa from "
+        "the start pose.",
+        f"# name: {track.name}",
+        f"# closed: {'true' if track.closed else 'false'}",
+        f"# length_m: {track.length:.6f}",
+        f"# x0_m: {track.x0!r}",
+        f"# y0_m: {track.y0!r}",
+        f"# psi0_rad: {track.psi0!r}",
+    ]
+    head += [f"# source: {line}" for line in track.source.splitlines()]
+    head.append(",".join(NATIVE_COLUMNS))
+    rows = zip(track.s_nodes, track.kappa_nodes, track.width_left_nodes,
+               track.width_right_nodes, strict=True)
+    body = [f"{s:.9f},{k:.12e},{wl:.6f},{wr:.6f}" for s, k, wl, wr in rows]
+    Path(path).write_text("\n".join(head + body) + "\n", encoding="utf-8")
+
+
+def _parse_xml(path: Path):
+    """Element texts, attributes and start lines by slash path ('data/centerline/x')."""
+    elements, stack = {}, []
+    parser = expat.ParserCreate()
+
+    def start(tag, attrs):
+        stack.append(tag)
+        elements["/".join(stack)] = {"text": [], "attrs": attrs, "line": parser.CurrentLineNumber}
+
+    def end(tag):
+        stack.pop()
+
+    def chars(data):
+        elements["/".join(stack)]["text"].append(data)
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
+    parser.CharacterDataHandler = chars
+    try:
+        parser.Parse(_read_text(path), True)
+    except expat.ExpatError as exc:
+        raise _error(path, "xml", f"malformed XML ({expat.errors.messages[exc.code]})",
+                     exc.lineno) from None
+    return elements
+
+
+def _xml_array(elements, path, field):
+    key = "circuit/data/" + field
+    if key not in elements:
+        raise _error(path, field, "missing element under <data>")
+    el = elements[key]
+    parts = "".join(el["text"]).split(",")
+    values = np.array([_number(p, path, field, el["line"]) for p in parts])
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise _error(path, field, f"value {bad[0]} is NaN or infinite", el["line"])
+    return values, el["line"]
+
+
+def _left_fraction(x, y, bx, by) -> float:
+    """Fraction of border points (bx, by) lying left of the centreline polyline (x, y)."""
+    tx, ty = np.gradient(x), np.gradient(y)
+    return float(np.mean(tx * (by - y) - ty * (bx - x) > 0.0))
+
+
+def read_fastest_lap_xml(path, *, name: str | None = None) -> Track:
+    """Read a fastest-lap circuit XML (its y points south; converted to y north).
+
+    The physically left border is checked from the boundary points, not trusted from tags.
+    """
+    path = Path(path)
+    el = _parse_xml(path)
+    if "circuit" not in el:
+        raise _error(path, "circuit", "root element <circuit> missing")
+    kind = el["circuit"]["attrs"].get("type", "")
+    if kind not in ("closed", "open"):
+        raise _error(path, "type", f"circuit type must be 'closed' or 'open', got {kind!r}",
+                     el["circuit"]["line"])
+    fields = ("arclength", "centerline/x", "centerline/y", "left_boundary/x",
+              "left_boundary/y", "right_boundary/x", "right_boundary/y", "nl", "nr")
+    arr = {f: _xml_array(el, path, f) for f in fields}
+    n = arr["arclength"][0].size
+    for f, (values, line) in arr.items():
+        if values.size != n:
+            raise _error(path, f, f"{values.size} values, arclength has {n}", line)
+    s, line = arr["arclength"]
+    bad = np.flatnonzero(np.diff(s) <= 0.0)
+    if bad.size:
+        raise _error(path, "arclength", f"not increasing at point {bad[0] + 1}", line)
+    x, y = arr["centerline/x"][0], -arr["centerline/y"][0]
+    lx, ly = arr["left_boundary/x"][0], -arr["left_boundary/y"][0]
+    rx, ry = arr["right_boundary/x"][0], -arr["right_boundary/y"][0]
+    nl, nr = arr["nl"][0], arr["nr"][0]
+    f_left, f_right = _left_fraction(x, y, lx, ly), _left_fraction(x, y, rx, ry)
+    if f_left > 0.9 and f_right < 0.1:
+        note = "left_boundary verified on the physical left (y flipped to north)"
+    elif f_left < 0.1 and f_right > 0.9:
+        nl, nr = nr, nl
+        note = "tags left/right swapped to match the physical sides (y flipped to north)"
+    else:
+        raise _error(path, "left_boundary", "cannot tell which border is on the left",
+                     arr["left_boundary/x"][1])
+    lines = np.full(n, arr["centerline/x"][1])
+    source = (f"fastest-lap XML {path.name} (MIT, (c) 2021 Juan Manzanero); {note}; "
+              f"file track_length {s[-1] + np.hypot(x[-1] - x[0], y[-1] - y[0]):.3f} m")
+    return from_centreline(x, y, nl, nr, closed=kind == "closed", name=name or path.stem,
+                           source=source, where=str(path), lines=lines)
+
+
+def shipped_names() -> list[str]:
+    """Names of the tracks shipped in moto_exu.tracks_data."""
+    root = importlib.resources.files("moto_exu.tracks_data")
+    return sorted({Path(p.name).stem for p in root.iterdir() if p.name.endswith(SUFFIXES)})
+
+
+def _load_path(path: Path, **options) -> Track:
+    readers = {".csv": read_tumftm_csv, ".xml": read_fastest_lap_xml, ".track": read_native}
+    reader = readers.get(path.suffix.lower())
+    if reader is None:
+        raise TrackError(f"{path}: unknown track format suffix {path.suffix!r} "
+                         f"(expected one of {', '.join(SUFFIXES)})")
+    if not path.is_file():
+        raise TrackError(f"{path}: file not found")
+    return reader(path, **options)
+
+
+def load_track(name_or_path, **options) -> Track:
+    """Load a track from a path (.csv, .xml, .track) or a shipped name ('mugello_t1_t3').
+
+    options go to the reader (e.g. closed=False for a TUMFTM CSV).
+    """
+    text = str(name_or_path)
+    if Path(text).suffix or "/" in text or "\\" in text:
+        return _load_path(Path(text), **options)
+    root = importlib.resources.files("moto_exu.tracks_data")
+    for suffix in SUFFIXES:
+        res = root / f"{text}{suffix}"
+        if res.is_file():
+            with importlib.resources.as_file(res) as real:
+                track = _load_path(Path(real), **options)
+            track.name = text
+            return track
+    raise TrackError(f"shipped track {text!r} not found; available: "
+                     f"{', '.join(shipped_names()) or '(none)'}")

@@ -1,0 +1,141 @@
+"""Regenerate the shipped track files in tracks/ from /work/shared/data/tracks/mugello.
+
+Run from the repository root:  .venv/bin/python scripts/make_tracks.py [--shared DIR]
+Writes tracks/mugello.xml, tracks/LICENSE-fastest-lap, tracks/mugello_osm.csv,
+tracks/mugello_t1_t3.track and tracks/simple_circuit.track, and prints their facts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from moto_exu.track import Arc, Clothoid, Straight, Track, build_strip, load_track
+
+REPO = Path(__file__).resolve().parents[1]
+PART_S0_M, PART_S1_M = 430.0, 1330.0  # the paper's 0..900 m in mugello_2d.xml arc length
+CLOSURE_WIDTH_M = 6.0  # each side
+WIDTH_RAMP_M = 50.0  # closure widths blend linearly into the real part's over this length
+OSM_NOTE = ("Data (c) OpenStreetMap contributors, ODbL 1.0 (https://www.openstreetmap.org/"
+            "copyright); derived data keeps this attribution and the ODbL share-alike licence.")
+
+
+def closure_elements(free, k_end: float, k_start: float):
+    """Closure from the part's end (heading ~171 deg) round the left back to A (heading 0).
+
+    free = (arc length of the south-west right-hander, north straight, top straight) (m);
+    k_end, k_start (1/m) are the part's curvature at its end and at A (continuity).
+    """
+    a_sw, l_north, l_top = free
+    r = 60.0  # every closure corner: radius 60 m, entered and left by clothoids
+    return [
+        Clothoid(30.0, 0.0), Straight(10.0),
+        Clothoid(30.0, 1.0 / r), Arc(60.0, 1.0 / r), Clothoid(30.0, 0.0),  # left, dips south
+        Straight(20.0),
+        Clothoid(45.0, -1.0 / r), Arc(a_sw, -1.0 / r), Clothoid(45.0, 0.0),  # SW, to north
+        Straight(l_north),
+        Clothoid(45.0, -1.0 / r), Arc(20.0, -1.0 / r), Clothoid(45.0, 0.0),  # NW, to east
+        Straight(l_top),
+        Clothoid(20.0, k_start),  # into A's curvature
+    ]
+
+
+def solve_closure(part: Track):
+    """Free lengths (m) closing the circuit exactly at A in position and heading."""
+    x1, y1 = part.position(np.array([part.length]))
+    pose = (x1[0], y1[0], part.heading(np.array([part.length]))[0])
+    k_end, k_start = part.kappa_nodes[-1], part.kappa_nodes[0]
+    target = part.psi0 - 2.0 * np.pi  # clockwise lap
+
+    def residual(free):
+        strip = build_strip(closure_elements(free, k_end, k_start), width_left=6.0,
+                            width_right=6.0, kappa_start=k_end, x0=pose[0], y0=pose[1],
+                            psi0=pose[2])
+        xe, ye = strip.position(np.array([strip.length]))
+        return [xe[0] - part.x0, ye[0] - part.y0,
+                100.0 * (strip.heading(np.array([strip.length]))[0] - target)]
+
+    sol = least_squares(residual, [100.0, 250.0, 250.0], bounds=([1.0] * 3, [1e3] * 3),
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    return sol.x, pose, k_end
+
+
+def ramp(s_local, length, w_from_start, w_from_end):
+    """Closure width (m): blends from the part's widths to CLOSURE_WIDTH_M and back."""
+    w = np.full_like(s_local, CLOSURE_WIDTH_M)
+    a = np.clip(s_local / WIDTH_RAMP_M, 0.0, 1.0)
+    b = np.clip((length - s_local) / WIDTH_RAMP_M, 0.0, 1.0)
+    w = w_from_start + (w - w_from_start) * a
+    return w_from_end + (w - w_from_end) * b
+
+
+def simple_circuit(part_real: Track) -> Track:
+    """The paper's Fig. 2 analogue: the Mugello part (A heading east at (0, 0)) + a closure."""
+    part = Track(part_real.s_nodes, part_real.kappa_nodes, part_real.width_left_nodes,
+                 part_real.width_right_nodes, x0=0.0, y0=0.0, psi0=0.0, name="part")
+    free, pose, k_end = solve_closure(part)
+    els = closure_elements(free, k_end, part.kappa_nodes[0])
+    strip = build_strip(els, width_left=6.0, width_right=6.0, kappa_start=k_end,
+                        x0=pose[0], y0=pose[1], psi0=pose[2], ds=1.0)
+    sl, L = strip.s_nodes, strip.length
+    wl = ramp(sl, L, part.width_left_nodes[-1], part.width_left_nodes[0])
+    wr = ramp(sl, L, part.width_right_nodes[-1], part.width_right_nodes[0])
+    s = np.concatenate([part.s_nodes, part.length + sl[1:]])
+    source = (
+        "simple circuit, analogue of Fig. 2 of Cossalter et al. (1999). s = 0 .. "
+        f"{part.length:.3f} m: Mugello s = {PART_S0_M:g} .. {PART_S1_M:g} m of the fastest-lap "
+        "mugello_2d.xml (MIT, (c) 2021 Juan Manzanero, see LICENSE-fastest-lap), rotated and "
+        "translated so that A is at (0, 0) heading east.",
+        f"s = {part.length:.3f} .. {part.length + L:.3f} m: made-up closure (moto_exu, "
+        "project licence) of straights, arcs (radius 60 m; one left, two right) and clothoids, "
+        f"widths {CLOSURE_WIDTH_M:g} m a side blended over {WIDTH_RAMP_M:g} m; free lengths "
+        f"(SW arc, north straight, top straight) = {free[0]:.6f}, {free[1]:.6f}, "
+        f"{free[2]:.6f} m solved with scipy least_squares.",
+    )
+    return Track(s, np.concatenate([part.kappa_nodes, strip.kappa_nodes[1:]]),
+                 np.concatenate([part.width_left_nodes, wl[1:]]),
+                 np.concatenate([part.width_right_nodes, wr[1:]]),
+                 x0=0.0, y0=0.0, psi0=0.0, closed=True, name="simple_circuit",
+                 source="\n".join(source))
+
+
+def write_osm_csv(src: Path, dst: Path) -> None:
+    """Copy the OSM CSV, adding the shipped-file and ODbL notice lines on top."""
+    text = src.read_text(encoding="utf-8")
+    head = (f"# moto_exu shipped copy of {src.name} (unchanged data). {OSM_NOTE}\n")
+    dst.write_text(head + text, encoding="utf-8")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--shared", type=Path, default=Path("/work/shared/data/tracks/mugello"))
+    ap.add_argument("--out", type=Path, default=REPO / "tracks")
+    args = ap.parse_args()
+    out = args.out
+    shutil.copyfile(args.shared / "mugello_2d.xml", out / "mugello.xml")
+    shutil.copyfile(args.shared / "LICENSE-fastest-lap", out / "LICENSE-fastest-lap")
+    write_osm_csv(args.shared / "mugello_osm_closed_2m.csv", out / "mugello_osm.csv")
+    lap = load_track(out / "mugello.xml")
+    part = lap.segment(PART_S0_M, PART_S1_M, name="mugello_t1_t3")
+    part.source = part.source.replace(f"'{lap.name}'", "'mugello.xml'")
+    part.to_native(out / "mugello_t1_t3.track")
+    circuit = simple_circuit(part)
+    circuit.to_native(out / "simple_circuit.track")
+    for name in ("mugello", "mugello_osm", "mugello_t1_t3", "simple_circuit"):
+        t = load_track(out / {"mugello": "mugello.xml", "mugello_osm": "mugello_osm.csv"}.get(
+            name, f"{name}.track"))
+        gap, dpsi = t.closure_error()
+        sx = np.linspace(0.0, t.length, 2001)
+        x, y = t.position(sx)
+        print(f"{name}: {t.length:.3f} m, closed={t.closed}, gap {gap:.2e} m, heading change "
+              f"{np.degrees(dpsi):.4f} deg, x {x.min():.0f}..{x.max():.0f}, "
+              f"y {y.min():.0f}..{y.max():.0f}, min radius {1 / np.abs(t.kappa_nodes).max():.1f} m")
+        print("   " + t.source.splitlines()[-1])
+
+
+if __name__ == "__main__":
+    main()
