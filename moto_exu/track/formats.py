@@ -13,7 +13,7 @@ from xml.parsers import expat
 
 import numpy as np
 
-from moto_exu.track.geometry import Track, TrackError, from_centreline
+from moto_exu.track.geometry import Track, TrackError, from_centreline, validate_nodes
 
 TUMFTM_COLUMNS = ("x_m", "y_m", "w_tr_right_m", "w_tr_left_m")
 NATIVE_COLUMNS = ("s_m", "kappa_1pm", "w_left_m", "w_right_m")
@@ -98,7 +98,8 @@ def read_tumftm_csv(path, *, closed: bool = True, name: str | None = None) -> Tr
     source = "\n".join(c for _, c in comments) or f"TUMFTM CSV {path.name}"
     return from_centreline(d["x_m"], d["y_m"], d["w_tr_left_m"], d["w_tr_right_m"],
                            closed=closed, name=name or path.stem, source=source,
-                           where=str(path), lines=lines)
+                           where=str(path), lines=lines,
+                           fields=("x_m,y_m", "curvature", "w_tr_left_m", "w_tr_right_m"))
 
 
 def write_tumftm_csv(track: Track, path, ds: float | None = None) -> None:
@@ -142,8 +143,11 @@ def read_native(path) -> Track:
                      "curvature and widths", int(lines[-1]))
     if s.size and abs(s[0]) > 1e-9:
         raise _error(path, "s_m", f"arc length must start at 0, got {s[0]}", int(lines[0]))
+    validate_nodes(s, k, wl, wr, where=str(path), lines=lines, min_points=4,
+                   fields=NATIVE_COLUMNS)
     return Track(s, k, wl, wr, x0=pose[0], y0=pose[1], psi0=pose[2], closed=closed,
-                 name=keys["name"][0], source="\n".join(source), where=str(path), lines=lines)
+                 name=keys["name"][0], source="\n".join(source), where=str(path), lines=lines,
+                 fields=NATIVE_COLUMNS)
 
 
 def write_native(track: Track, path) -> None:
@@ -239,11 +243,13 @@ def read_fastest_lap_xml(path, *, name: str | None = None) -> Track:
     lx, ly = arr["left_boundary/x"][0], -arr["left_boundary/y"][0]
     rx, ry = arr["right_boundary/x"][0], -arr["right_boundary/y"][0]
     nl, nr = arr["nl"][0], arr["nr"][0]
+    fields = ("centerline", "curvature", "nl", "nr")
     f_left, f_right = _left_fraction(x, y, lx, ly), _left_fraction(x, y, rx, ry)
     if f_left > 0.9 and f_right < 0.1:
         note = "left_boundary verified on the physical left (y flipped to north)"
     elif f_left < 0.1 and f_right > 0.9:
         nl, nr = nr, nl
+        fields = ("centerline", "curvature", "nr", "nl")
         note = "tags left/right swapped to match the physical sides (y flipped to north)"
     else:
         raise _error(path, "left_boundary", "cannot tell which border is on the left",
@@ -252,7 +258,7 @@ def read_fastest_lap_xml(path, *, name: str | None = None) -> Track:
     source = (f"fastest-lap XML {path.name} (MIT, (c) 2021 Juan Manzanero); {note}; "
               f"file track_length {s[-1] + np.hypot(x[-1] - x[0], y[-1] - y[0]):.3f} m")
     return from_centreline(x, y, nl, nr, closed=kind == "closed", name=name or path.stem,
-                           source=source, where=str(path), lines=lines)
+                           source=source, where=str(path), lines=lines, fields=fields)
 
 
 def shipped_names() -> list[str]:

@@ -40,34 +40,39 @@ def _where(source: str, field: str, line: int | None = None) -> str:
     return loc + (f", line {line}: " if line is not None else ": ")
 
 
-def validate_nodes(s, kappa, wl, wr, where: str = "<track>", lines=None) -> None:
-    """Raise TrackError for NaN, < 4 nodes, non-increasing s, widths <= 0, crossing normals.
+FIELDS = ("s", "kappa", "width_left", "width_right")
 
-    ``lines`` optionally maps node index -> source line number for the messages.
+
+def validate_nodes(s, kappa, wl, wr, where: str = "<track>", lines=None,
+                   min_points: int = 2, fields=FIELDS) -> None:
+    """Raise TrackError for NaN, too few nodes, non-increasing s, widths <= 0, crossing normals.
+
+    ``lines`` optionally maps node index -> source line number, ``fields`` names the four
+    quantities as the file does, for the messages.
     """
+    f_s, f_k, f_wl, f_wr = fields
 
     def line(i):
         return None if lines is None else int(lines[i])
 
-    fields = {"s": s, "kappa": kappa, "width_left": wl, "width_right": wr}
-    for field, arr in fields.items():
+    for field, arr in zip(fields, (s, kappa, wl, wr), strict=True):
         if arr.ndim != 1 or arr.size != s.size:
             raise TrackError(_where(where, field) + "arrays must be 1-D and of equal length")
         bad = np.flatnonzero(~np.isfinite(arr))
         if bad.size:
             raise TrackError(_where(where, field, line(bad[0])) + "value is NaN or infinite")
-    if s.size < 4:
-        raise TrackError(_where(where, "s") + f"needs at least 4 points, got {s.size}")
+    if s.size < min_points:
+        raise TrackError(_where(where, f_s) + f"needs at least {min_points} points, got {s.size}")
     bad = np.flatnonzero(np.diff(s) <= 0.0)
     if bad.size:
         i = bad[0] + 1
-        raise TrackError(_where(where, "s", line(i)) + f"arc length not increasing ({s[i]!r})")
-    for field, arr in (("width_left", wl), ("width_right", wr)):
+        raise TrackError(_where(where, f_s, line(i)) + f"arc length not increasing ({s[i]:g})")
+    for field, arr in ((f_wl, wl), (f_wr, wr)):
         bad = np.flatnonzero(arr <= 0.0)
         if bad.size:
             i = bad[0]
             raise TrackError(_where(where, field, line(i)) + f"width must be > 0, got {arr[i]}")
-    for field, reach in (("width_left", wl * kappa), ("width_right", -wr * kappa)):
+    for field, reach in ((f_wl, wl * kappa), (f_wr, -wr * kappa)):
         bad = np.flatnonzero(reach >= 1.0)
         if bad.size:
             i = bad[0]
@@ -87,10 +92,11 @@ class Track:
     """
 
     def __init__(self, s_nodes, kappa, width_left, width_right, *, x0=0.0, y0=0.0, psi0=0.0,
-                 closed=False, name="track", source="", where=None, lines=None):
+                 closed=False, name="track", source="", where=None, lines=None,
+                 fields=FIELDS):
         s = np.asarray(s_nodes, float)
         arrays = [np.asarray(a, float) for a in (kappa, width_left, width_right)]
-        validate_nodes(s, *arrays, where=where or name, lines=lines)
+        validate_nodes(s, *arrays, where=where or name, lines=lines, fields=fields)
         self.s_nodes = s - s[0]
         self.kappa_nodes, self.width_left_nodes, self.width_right_nodes = arrays
         self.x0, self.y0, self.psi0 = float(x0), float(y0), float(psi0)
@@ -105,7 +111,8 @@ class Track:
 
     def __repr__(self) -> str:
         kind = "closed" if self.closed else "open"
-        return f"Track({self.name!r}, {kind}, length={self.length:.3f} m, {self.s_nodes.size} nodes)"
+        n = self.s_nodes.size
+        return f"Track({self.name!r}, {kind}, length={self.length:.3f} m, {n} nodes)"
 
     def _integrate_nodes(self) -> None:
         """Heading and position at every node (exact heading, Gauss quadrature for x, y)."""
@@ -213,8 +220,9 @@ class Track:
     def smoothed(self, sigma_m: float) -> Track:
         """New Track with curvature Gaussian-smoothed over sigma_m (m); widths kept.
 
-        Closed tracks are smoothed periodically (total heading change kept; the position
-        closure may open slightly); open tracks use edge-value padding.
+        Closed tracks are smoothed periodically and then re-closed exactly by the small
+        smooth curvature correction used for laps read from points; open tracks use
+        edge-value padding.
         """
         if not sigma_m > 0.0:
             raise ValueError(f"sigma_m must be > 0 m, got {sigma_m}")
@@ -224,6 +232,8 @@ class Track:
         if self.closed:
             ks = gaussian_filter1d(k[:-1], sigma_m / h, mode="wrap")
             ks = np.append(ks, ks[0])
+            pose = (self.x0, self.y0, self.psi0)
+            ks = _close_loop(s, ks, self.width_left(s), self.width_right(s), pose, self.name)[0]
         else:
             ks = gaussian_filter1d(k, sigma_m / h, mode="nearest")
         return self._with(s, ks, self.width_left(s), self.width_right(s),
@@ -323,7 +333,8 @@ def distance_to_curve(track: Track, px, py, ds: float = 0.25) -> np.ndarray:
 
 
 def from_centreline(x, y, wl, wr, *, closed: bool, name: str, source: str = "",
-                    where: str | None = None, lines=None, ds: float = 1.0) -> Track:
+                    where: str | None = None, lines=None, ds: float = 1.0,
+                    fields=("x_m,y_m", "curvature", "width_left", "width_right")) -> Track:
     """Track from centreline points (m) and border distances (m) by an interpolating spline.
 
     An interpolating cubic spline (periodic if closed) through the points gives curvature
@@ -340,7 +351,7 @@ def from_centreline(x, y, wl, wr, *, closed: bool, name: str, source: str = "",
         lines = None if lines is None else lines[:-1]
     chord = np.hypot(np.diff(x), np.diff(y))
     validate_nodes(np.concatenate(([0.0], np.cumsum(chord))), np.zeros_like(x), wl, wr,
-                   where=where, lines=lines)
+                   where=where, lines=lines, min_points=4, fields=fields)
     xs, ys, wls, wrs = x, y, wl, wr
     if closed:
         xs, ys, wls, wrs = (np.append(a, a[0]) for a in (x, y, wl, wr))
@@ -362,14 +373,14 @@ def from_centreline(x, y, wl, wr, *, closed: bool, name: str, source: str = "",
     if lines is not None:
         idx = np.clip(np.rint(np.interp(us, u, np.arange(u.size))).astype(int), 0, x.size - 1)
         node_lines = np.asarray(lines)[idx]
-    validate_nodes(s, kappa, wln, wrn, where=where, lines=node_lines)
+    validate_nodes(s, kappa, wln, wrn, where=where, lines=node_lines, fields=fields)
     note = ""
     if closed:
         kappa[-1] = kappa[0] = 0.5 * (kappa[0] + kappa[-1])
         kappa, corr = _close_loop(s, kappa, wln, wrn, pose, name)
         note = f"; closure correction of curvature <= {corr:.2e} 1/m"
     track = Track(s, kappa, wln, wrn, x0=pose[0], y0=pose[1], psi0=pose[2], closed=closed,
-                  name=name, where=where, lines=node_lines)
+                  name=name, where=where, lines=node_lines, fields=fields)
     err = distance_to_curve(track, x, y)
     track.source = (source + f"\ncurvature from an interpolating cubic spline, nodes every "
                     f"{s[1]:.3f} m{note}; reconstruction error max {err.max():.3f} m, "
