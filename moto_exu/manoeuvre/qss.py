@@ -53,6 +53,16 @@ def _roll(g: GrossParameters, ay: float) -> float:
     return float(np.sign(ay) * phi)
 
 
+def top_speed(g: GrossParameters) -> float:
+    """Power-limited top speed on the level, m/s: P_max = (drag + rolling resistance) u."""
+    return float(brentq(lambda u: g.P_max - u * sum(_aero_force(g, u)), 1.0, 300.0))
+
+
+def _aero_force(g: GrossParameters, u):
+    drag, n_tot = _aero(g, u)
+    return drag, g.f_roll * n_tot
+
+
 def cornering_speed(g: GrossParameters, kappa: float, margin: float = 0.999) -> float:
     """Largest steady speed on curvature ``kappa`` (1/m): lateral adherence, lean limit."""
     e = g.h - g.rt
@@ -114,7 +124,7 @@ def speed_profile(g: GrossParameters, s: np.ndarray, kappa: np.ndarray, *,
         u3 = speed_profile(g, s3, k3, closed=False).u
         return _finish(g, s, kappa, u3[n - 1:2 * n - 1])
     v_max = np.array([cornering_speed(g, k) for k in kappa])
-    u = np.minimum(v_max, 150.0)
+    u = np.minimum(v_max, top_speed(g))
     ds = np.diff(s)
     if u0 is not None:
         u[0] = min(u0, u[0])

@@ -1,0 +1,135 @@
+"""The minimum-time manoeuvre as a space-domain OCP: the gross-motion model on a track.
+
+This is where the vehicle physics (model.py), the track-frame kinematics (curvilinear.py) and
+the track meet; transcription.py turns the result into an NLP without knowing any of them.
+
+Space-domain states: the model's nine states, then n (lateral offset, vehicle signs: > 0
+right), alpha (relative heading, > 0 right) and t (time, s). Every time derivative is divided
+by ds/dt. Objective: final time plus quadratic penalties on the control rates (in time).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+
+from moto_exu.manoeuvre import curvilinear as cv
+from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, GrossMotion, Scales
+from moto_exu.manoeuvre.transcription import SpaceOCP
+
+OCP_STATES = STATES + ("n", "alpha", "t")
+BC_PARAMS = ("u0", "n0")
+PATH_NAMES = ("ellipse_f", "ellipse_r", "Nf", "Nr", "power", "thrust", "border_right",
+              "border_left", "roll")
+
+
+@dataclass(frozen=True)
+class ManoeuvreSettings:
+    """Numerical and boundary settings of a manoeuvre (SI units)."""
+
+    mode: str = "open"  # "open" (paper's Table 1) or "lap" (periodic, closed tracks)
+    mesh_step: float = 4.0  # m, interval length of the collocation mesh
+    degree: int = 3  # Radau collocation degree
+    margin: float = 0.5  # m, kept from each lane border by the roll-axis contact line
+    u0: float | None = None  # m/s, initial speed (open mode); None = quasi-steady start speed
+    n0: float = 0.0  # m, initial lateral offset (ISO: > 0 left), open mode
+    rate_weight: float = 1e-4  # weight of the control-rate penalty (s per unit scaled rate^2 s)
+    u_min: float = 3.0  # m/s, lower speed bound (keeps ds/dt > 0)
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("open", "lap"):
+            raise ValueError(f"mode must be 'open' or 'lap', got '{self.mode}'")
+        if not self.mesh_step > 0 or self.degree < 1:
+            raise ValueError("mesh_step must be > 0 and degree >= 1")
+
+    def to_dict(self) -> dict:
+        """Plain data for metadata."""
+        return asdict(self)
+
+
+def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:
+    xs = {"u": sc.u, "v": sc.v, "r": sc.r, "phi": sc.phi, "omega": sc.omega,
+          "Ff": sc.force, "Fr": sc.force, "Sf": sc.force, "Sr": sc.force,
+          "n": 5.0, "alpha": 0.1, "t": 30.0}
+    return np.array([xs[k] for k in OCP_STATES]), np.full(len(CONTROLS), sc.jerk)
+
+
+def track_data(track, margin: float):
+    """Track data at arc lengths s, in vehicle signs: rows kappa_sae, right and left room (m)."""
+    def data(s):
+        s = np.asarray(s, float)
+        return np.vstack([-track.curvature(s), track.width_right(s) - margin,
+                          track.width_left(s) - margin])
+    return data
+
+
+def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> SpaceOCP:
+    """Declare the minimum-time OCP of the gross-motion model on ``track``."""
+    if settings.mode == "lap" and not track.closed:
+        raise ValueError(f"track '{track.name}' is open: a periodic lap needs a closed track")
+    model = GrossMotion()
+    x = ca.SX.sym("x", len(OCP_STATES))
+    c = ca.SX.sym("c", len(CONTROLS))
+    p = ca.SX.sym("p", len(PARAMS) + len(BC_PARAMS))
+    d = ca.SX.sym("d", 3)
+    P = {k: p[i] for i, k in enumerate(PARAMS + BC_PARAMS)}
+    X = {k: x[i] for i, k in enumerate(OCP_STATES)}
+    pm = p[:len(PARAMS)]
+    xm = x[:len(STATES)]
+    xdot = model.f(xm, c, pm)
+    y = dict(zip(model.output_names, ca.vertsplit(model.outputs(xm, c, pm))))
+    kappa = d[0]
+    sd = cv.sdot(X["u"], X["v"], X["n"], X["alpha"], kappa)
+    dxds = ca.vertcat(xdot, cv.ndot(X["u"], X["v"], X["alpha"]),
+                      cv.alphadot(X["r"], kappa, sd), 1.0) / sd
+    sc_x, sc_c = _scales(scales)
+    rate_cost = settings.rate_weight * ca.sumsqr(c / sc_c) / sd
+    W = P["m"] * P["g"]
+    path = ca.vertcat(
+        (X["Sf"] ** 2 + X["Ff"] ** 2 - (P["fa"] * y["Nf"]) ** 2) / W**2,
+        (X["Sr"] ** 2 + X["Fr"] ** 2 - (P["fa"] * y["Nr"]) ** 2) / W**2,
+        y["Nf"] / W, y["Nr"] / W,
+        X["Sr"] * X["u"] / P["P_max"],
+        X["Sr"] / P["S_max"],
+        X["n"] - d[1], -X["n"] - d[2],
+        X["phi"] / P["phi_max"],
+    )
+    inf = np.inf
+    path_lb = np.array([-inf, -inf, 0, 0, -inf, -inf, -inf, -inf, -1.0])
+    path_ub = np.array([0, 0, inf, inf, 1.0, 1.0, 0, 0, 1.0])
+    x_lb = np.full(len(OCP_STATES), -inf)
+    x_ub = np.full(len(OCP_STATES), inf)
+    x_lb[OCP_STATES.index("u")] = settings.u_min
+    x_ub[OCP_STATES.index("Sf")] = 0.0
+    x_lb[OCP_STATES.index("t")] = 0.0
+    x_lb[OCP_STATES.index("alpha")], x_ub[OCP_STATES.index("alpha")] = -1.2, 1.2
+    x0 = ca.SX.sym("x0", len(OCP_STATES))
+    xN = ca.SX.sym("xN", len(OCP_STATES))
+    bnd, blb, bub = _boundary(settings, x0, xN, P, sc_x)
+    args, names = [x, c, p, d], ["x", "c", "p", "d"]
+    return SpaceOCP(
+        state_names=OCP_STATES, control_names=CONTROLS, x_scale=sc_x, c_scale=sc_c,
+        dynamics=ca.Function("dxds", args, [dxds], names, ["dxds"]),
+        running_cost=ca.Function("L", args, [rate_cost], names, ["L"]),
+        path=ca.Function("path", args, [path], names, ["g"]),
+        path_lb=path_lb, path_ub=path_ub, path_names=PATH_NAMES,
+        x_lb=x_lb, x_ub=x_ub, c_lb=np.full(3, -inf), c_ub=np.full(3, inf),
+        boundary=ca.Function("bc", [x0, xN, p], [bnd]), boundary_lb=blb, boundary_ub=bub,
+        terminal_cost=ca.Function("T", [xN, p], [xN[OCP_STATES.index("t")]]),
+        data=track_data(track, settings.margin), n_p=p.numel())
+
+
+def _boundary(settings, x0, xN, P, sc_x):
+    """Table 1 boundary conditions (open) or periodicity (lap), scaled."""
+    i = {k: j for j, k in enumerate(OCP_STATES)}
+    if settings.mode == "lap":
+        keep = [i[k] for k in OCP_STATES if k != "t"]
+        g = ca.vertcat((xN[keep] - x0[keep]) / sc_x[keep], x0[i["t"]])
+        return g, np.zeros(g.numel()), np.zeros(g.numel())
+    init = [(x0[i["u"]] - P["u0"]) / sc_x[i["u"]], (x0[i["n"]] + P["n0"]) / sc_x[i["n"]]]
+    init += [x0[i[k]] / sc_x[i[k]] for k in ("v", "r", "phi", "omega", "Ff", "Fr", "alpha", "t")]
+    final = [xN[i[k]] / sc_x[i[k]] for k in ("v", "r", "phi", "omega", "Ff", "Fr", "alpha")]
+    g = ca.vertcat(*init, *final)
+    return g, np.zeros(g.numel()), np.zeros(g.numel())

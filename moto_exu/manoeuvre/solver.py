@@ -1,0 +1,202 @@
+"""Solve the manoeuvre NLP with IPOPT: build once, solve many (warm starts), clear failures.
+
+``ManoeuvreProblem`` transcribes a track and settings once; the motorcycle parameters are NLP
+parameters, so every variation of a sweep re-solves the same NLP from a neighbouring solution.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from moto_exu import __version__
+from moto_exu.manoeuvre.model import PARAMS, param_vector
+from moto_exu.manoeuvre.problem import OCP_STATES, ManoeuvreSettings, build_ocp
+from moto_exu.manoeuvre.qss import _roll, speed_profile, top_speed
+from moto_exu.manoeuvre.result import ManoeuvreResult
+from moto_exu.manoeuvre.transcription import Transcription
+from moto_exu.params import Motorcycle
+
+
+class SolveError(RuntimeError):
+    """IPOPT did not converge: carries its status, iterations and worst constraint violation."""
+
+    def __init__(self, message: str, status: str, violation: float, iterations: int) -> None:
+        super().__init__(message)
+        self.status, self.violation, self.iterations = status, violation, iterations
+
+
+@dataclass
+class WarmStart:
+    """Primal and dual values of a previous solution of the same NLP."""
+
+    w: np.ndarray
+    lam_g: np.ndarray
+    lam_w: np.ndarray
+
+
+IPOPT_DEFAULTS = {
+    "tol": 1e-8, "constr_viol_tol": 1e-8, "acceptable_iter": 0, "max_iter": 1000,
+    "mu_strategy": "adaptive", "linear_solver": "mumps", "nlp_scaling_method": "gradient-based",
+    "sb": "yes",
+}
+
+
+class ManoeuvreProblem:
+    """A transcribed minimum-time problem on one track with one mesh and settings."""
+
+    def __init__(self, track, settings: ManoeuvreSettings = ManoeuvreSettings(), *,
+                 ipopt: dict | None = None, verbose: bool = False) -> None:
+        self.track, self.settings = track, settings
+        n_int = max(int(np.ceil(track.length / settings.mesh_step)), 4)
+        self.mesh = np.linspace(0.0, track.length, n_int + 1)
+        self.ocp = build_ocp(track, settings)
+        self.tr = Transcription(self.ocp, self.mesh, settings.degree)
+        opts = {**IPOPT_DEFAULTS, "print_level": 5 if verbose else 0, **(ipopt or {})}
+        self.solver = ca.nlpsol("manoeuvre", "ipopt", self.tr.nlp,
+                                {"ipopt": opts, "print_time": False})
+        self.verbose = verbose
+        self.last_warm: WarmStart | None = None
+
+    @property
+    def size(self) -> dict:
+        """NLP dimensions."""
+        return {"variables": int(self.tr.nlp["x"].numel()),
+                "constraints": int(self.tr.nlp["g"].numel()), "intervals": self.tr.N,
+                "degree": self.tr.degree, "mesh_step_m": float(self.tr.h[0])}
+
+    def parameters(self, bike: Motorcycle) -> np.ndarray:
+        """NLP parameter vector: motorcycle values, then initial speed and offset."""
+        g = bike.gross
+        u0 = self.settings.u0
+        if u0 is None:
+            u0 = float(self.baseline(bike).u[0])
+        return np.concatenate([param_vector(g), [u0, self.settings.n0]])
+
+    def baseline(self, bike: Motorcycle, s: np.ndarray | None = None):
+        """Quasi-steady speed profile on the reference line (the baseline and initial guess)."""
+        s = self.tr.s_cols if s is None else s
+        closed = self.settings.mode == "lap"
+        u0 = self.settings.u0 if self.settings.mode == "open" else None
+        return speed_profile(bike.gross, s, self.track.curvature(s), closed=closed, u0=u0)
+
+    def initial_guess(self, bike: Motorcycle) -> np.ndarray:
+        """Decision vector from the quasi-steady profile on the centre line."""
+        g = bike.gross
+        s = self.tr.s_cols
+        q = self.baseline(bike, s)
+        u = q.u
+        kap = -self.track.curvature(s)  # vehicle signs
+        ay = u**2 * kap
+        phi = np.array([_roll(g, a) for a in ay])
+        r = u * kap
+        Ff, Fr = g.m * ay * g.b / g.p, g.m * ay * g.a / g.p
+        nr = g.N_r_static
+        lam_r = (Fr / nr - g.C2_r * phi) / g.C1_r
+        v = g.b * r - lam_r * u
+        omega = np.gradient(phi, s) * u
+        X = {"u": u, "v": v, "r": r, "phi": phi, "omega": omega, "Ff": Ff, "Fr": Fr,
+             "Sf": np.minimum(q.Sf, 0.0), "Sr": q.Sr, "n": np.zeros_like(s),
+             "alpha": np.zeros_like(s), "t": q.t}
+        Xm = np.vstack([X[k] for k in OCP_STATES])
+        d = self.tr.degree
+        mid = s[1::d][: self.tr.N]
+        u_mid = np.interp(mid, s, u)
+        U = np.vstack([np.interp(mid, s, np.gradient(X[k], s)) * u_mid for k in ("Ff", "Sf", "Sr")])
+        return self.tr.pack(Xm, U)
+
+    def solve(self, bike: Motorcycle, warm: WarmStart | ManoeuvreResult | None = None
+              ) -> ManoeuvreResult:
+        """Solve for ``bike``; cold start from the quasi-steady guess unless ``warm`` is given.
+
+        Raises SolveError when IPOPT does not report success.
+        """
+        p = self.parameters(bike)
+        args = {"p": p, "lbx": self.tr.lbw, "ubx": self.tr.ubw, "lbg": self.tr.lbg,
+                "ubg": self.tr.ubg}
+        if isinstance(warm, WarmStart):
+            args.update(x0=warm.w, lam_g0=warm.lam_g, lam_x0=warm.lam_w)
+        elif isinstance(warm, ManoeuvreResult):
+            args["x0"] = self.guess_from_result(warm)
+        else:
+            args["x0"] = self.initial_guess(bike)
+        t0 = time.perf_counter()
+        sol = self.solver(**args)
+        wall = time.perf_counter() - t0
+        stats = self.solver.stats()
+        w = np.array(sol["x"]).ravel()
+        viol = self.tr.violation(w, p)
+        status = stats["return_status"]
+        iters = int(stats.get("iter_count", -1))
+        if not stats["success"]:
+            raise SolveError(f"IPOPT did not converge on '{self.track.name}': status {status}, "
+                             f"{iters} iterations, worst scaled constraint violation {viol:.3g}",
+                             status, viol, iters)
+        self.last_warm = WarmStart(w, np.array(sol["lam_g"]).ravel(),
+                                   np.array(sol["lam_x"]).ravel())
+        meta = {"status": status, "success": True, "iterations": iters, "wall_time_s": wall,
+                "objective": float(sol["f"]), "constraint_violation": viol,
+                "warm_start": warm is not None, "nlp": self.size}
+        return self.to_result(w, p, bike, meta)
+
+    def guess_from_result(self, res: ManoeuvreResult) -> np.ndarray:
+        """Decision vector interpolated from a previous result (any mesh)."""
+        s = self.tr.s_cols
+        X = np.vstack([np.interp(s, res.s, getattr(res, k)) for k in OCP_STATES])
+        mid = s[1::self.tr.degree][: self.tr.N]
+        U = np.vstack([np.interp(mid, res.s, getattr(res, k)) for k in ("jFf", "jSf", "jSr")])
+        return self.tr.pack(X, U)
+
+    def to_result(self, w: np.ndarray, p: np.ndarray, bike: Motorcycle, meta: dict
+                  ) -> ManoeuvreResult:
+        """Result object from a decision vector."""
+        from moto_exu.manoeuvre.model import GrossMotion
+
+        X, U = self.tr.unpack(w)
+        s = self.tr.s_cols
+        Uc = U[:, np.clip((np.arange(len(s)) - 1) // self.tr.degree, 0, self.tr.N - 1)]
+        model = GrossMotion()
+        nm = len(model.output_names)
+        Y = np.array(model.outputs.map(len(s))(X[:9], Uc, np.tile(p[: len(PARAMS)][:, None],
+                                                               len(s)))).reshape(nm, -1)
+        A = {k: X[i] for i, k in enumerate(OCP_STATES)}
+        A.update({k: Y[i] for i, k in enumerate(model.output_names)
+                  if k in ("Nf", "Nr", "delta", "ax", "ay")})
+        A.update({"jFf": Uc[0], "jSf": Uc[1], "jSr": Uc[2]})
+        tr = self.track
+        psi_c = tr.heading(s)
+        n_iso = -A["n"]
+        A["x"] = tr.x(s) - n_iso * np.sin(psi_c)
+        A["y"] = tr.y(s) + n_iso * np.cos(psi_c)
+        A["psi"] = psi_c - A["alpha"]
+        A["kappa"] = tr.curvature(s)
+        A["w_left"], A["w_right"] = tr.width_left(s), tr.width_right(s)
+        A["s"] = s
+        from moto_exu.manoeuvre.result import COLUMNS
+
+        arrays = {k: np.asarray(A[k], float) for k in COLUMNS}
+        obj = meta.get("objective", float(arrays["t"][-1]))
+        penalty = obj - float(arrays["t"][-1])
+        meta = {**meta, "lap_time_s": float(arrays["t"][-1]), "penalty": penalty,
+                "penalty_share": penalty / obj if obj else 0.0,
+                "track": {"name": tr.name, "length_m": tr.length, "closed": tr.closed,
+                          "source": getattr(tr, "source", "")},
+                "bike": bike.identity(), "settings": self.settings.to_dict(),
+                "u0": float(p[len(PARAMS)]), "moto_exu_version": __version__}
+        return ManoeuvreResult(arrays=arrays, meta=meta)
+
+
+def solve_manoeuvre(track, bike: Motorcycle, settings: ManoeuvreSettings = ManoeuvreSettings(),
+                    *, verbose: bool = False) -> ManoeuvreResult:
+    """Build and solve the minimum-time manoeuvre of ``bike`` on ``track`` (cold start)."""
+    prob = ManoeuvreProblem(track, settings, verbose=verbose)
+    if verbose:
+        print(f"moto_exu: NLP {prob.size}", file=sys.stderr)
+    return prob.solve(bike)
+
+
+__all__ = ["ManoeuvreProblem", "SolveError", "WarmStart", "solve_manoeuvre", "top_speed"]
