@@ -1,0 +1,342 @@
+"""In-plane force laws, written once for both engines (hand-written and Exudyn).
+
+Each law is a pure numpy function of kinematic quantities and parameter values (scalars or
+arrays, SI units). :func:`applied_loads` evaluates all of them from the ten natural coordinates
+and returns every force and couple on each body in world axes with its point of application;
+both engines apply exactly that list. Conventions: x forward, y up, counter-clockwise angles
+and torques; a wheel rolling forward spins at a negative rate; strokes > 0 in compression;
+suspension forces > 0 when they extend. Coordinates ``q`` (and rates ``qd``) are ordered
+``x1, y1, theta1, x2, y2, c2, s2, x4, y4, theta4`` (:data:`COORDS`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from moto_exu.params import Motorcycle
+
+COORDS = ("x1", "y1", "theta1", "x2", "y2", "c2", "s2", "x4", "y4", "theta4")
+BODIES = {1: "rear wheel", 2: "frame+rider", 3: "swingarm", 4: "front wheel"}
+
+
+# ---------------------------------------------------------------- elementary force laws
+
+def tyre_normal_force(deflection, deflection_rate, k, c):
+    """Unilateral radial tyre load N, N: k d + c d' while in contact (d > 0), never pulling.
+
+    deflection d = R - (wheel centre height), m; deflection_rate d', m/s; k N/m; c N s/m.
+    """
+    d = np.asarray(deflection, dtype=float)
+    return np.where(d > 0.0, np.maximum(k * d + c * deflection_rate, 0.0), 0.0)
+
+
+def tyre_elastic_energy(deflection, k):
+    """Elastic energy of the radial tyre spring, J: k d^2 / 2 for d > 0, else 0."""
+    d = np.maximum(np.asarray(deflection, dtype=float), 0.0)
+    return 0.5 * k * d * d
+
+
+def longitudinal_slip(v_centre, omega, radius, v_reg):
+    """Longitudinal slip kappa = (-omega R - v) / sqrt(v^2 + v_reg^2), 1 (> 0 in traction).
+
+    v_centre: forward velocity of the wheel centre, m/s; omega: wheel spin (counter-clockwise),
+    rad/s; radius: rolling radius R, m; v_reg: regularising speed at standstill, m/s.
+    """
+    return (-omega * radius - v_centre) / np.sqrt(v_centre * v_centre + v_reg * v_reg)
+
+
+def longitudinal_force(kappa, load, B, C, D, E):
+    """Magic-Formula longitudinal force S = N D sin(C atan(B k - E (B k - atan(B k)))), N."""
+    bk = B * kappa
+    return load * D * np.sin(C * np.arctan(bk - E * (bk - np.arctan(bk))))
+
+
+def rolling_resistance_torque(load, omega, radius, f_roll, v_reg):
+    """Rolling resistance couple on a wheel, N m: f N R, opposing the spin (smooth sign).
+
+    Rolling forward (omega < 0) gives a positive (counter-clockwise) couple.
+    """
+    return f_roll * load * radius * np.tanh(-omega * radius / v_reg)
+
+
+def brake_torque(demand, omega_rel, radius, v_reg):
+    """Brake couple on a wheel, N m: the demand (>= 0, N m) opposing the wheel's spin relative
+    to the brake carrier, omega_rel rad/s, smoothed over the rim speed v_reg (m/s)."""
+    return demand * np.tanh(-omega_rel * radius / v_reg)
+
+
+def aero_force(v_x, rho, CdA, CzA):
+    """Aerodynamic drag and lift on the frame, N: (-rho CdA v|v|/2, rho CzA v^2/2).
+
+    v_x: forward velocity of the drag centre (still air), m/s; rho kg/m^3; CdA, CzA m^2.
+    """
+    q = 0.5 * rho * v_x * np.abs(v_x)
+    return -CdA * q, CzA * np.abs(q)
+
+
+def stop_force(stroke, travel, k_stop):
+    """Elastic stops, N (> 0 extends): k_stop(s - travel) past the bump stop, k_stop s past
+    top-out (s < 0), zero in between. stroke s and travel in m, k_stop N/m."""
+    s = np.asarray(stroke, dtype=float)
+    return k_stop * (np.minimum(s, 0.0) + np.maximum(s - travel, 0.0))
+
+
+def stop_energy(stroke, travel, k_stop):
+    """Elastic energy stored in the stops, J."""
+    s = np.asarray(stroke, dtype=float)
+    return 0.5 * k_stop * (np.minimum(s, 0.0) ** 2 + np.maximum(s - travel, 0.0) ** 2)
+
+
+def spring_force(stroke, k, preload, travel, prog):
+    """Suspension spring force, N (> 0 extends): F0 + k s (1 + prog s / travel).
+
+    prog = 0 gives a linear spring; its rate then rises to k (1 + 2 prog) at full travel.
+    """
+    return preload + k * stroke * (1.0 + prog * stroke / travel)
+
+
+def spring_energy(stroke, k, preload, travel, prog):
+    """Energy of :func:`spring_force` from zero stroke, J: F0 s + k s^2/2 + k prog s^3/(3 T)."""
+    return stroke * (preload + k * stroke * (0.5 + prog * stroke / (3.0 * travel)))
+
+
+def suspension_force(stroke, stroke_rate, k, c, preload, travel, k_stop, prog):
+    """Spring, linear damper and stops along a suspension's stroke, N (> 0 extends).
+
+    stroke m (> 0 compression), stroke_rate m/s, k N/m, c N s/m, preload N, travel m,
+    k_stop N/m, prog 1 (0 = linear).
+    """
+    return (spring_force(stroke, k, preload, travel, prog) + c * stroke_rate
+            + stop_force(stroke, travel, k_stop))
+
+
+def suspension_energy(stroke, k, preload, travel, k_stop, prog):
+    """Elastic energy of spring and stops from zero stroke, J."""
+    return spring_energy(stroke, k, preload, travel, prog) + stop_energy(stroke, travel, k_stop)
+
+
+def anti_dive_force(brake_couple, radius, axis_x, anti_dive):
+    """Extending axial force of the anti-dive linkage on the front wheel, N.
+
+    The linkage carries the fraction ``anti_dive`` of the axial component of the brake force
+    tau/R (tau: front brake couple on the wheel, N m; R rolling radius, m), so that part does
+    not compress the fork. axis_x: forward component of the fork axis unit vector (pointing up
+    the axis; < 0 with caster). anti_dive = 1 cancels the brake force's axial component.
+    """
+    return anti_dive * brake_couple / radius * (-axis_x)
+
+
+def chain_line(sprocket, pinion, r_c, r_p):
+    """Upper (pulling) tangent of the sprocket and pinion pitch circles.
+
+    sprocket, pinion: world centres (2,), m; r_c, r_p: pitch radii, m. Returns (t, T1, T2):
+    t the unit direction from sprocket to pinion, T1 and T2 the tangent points on sprocket and
+    pinion. The chain angle is atan2(t[1], t[0]).
+    """
+    dx, dy = pinion[0] - sprocket[0], pinion[1] - sprocket[1]
+    phi = math.atan2(dy, dx) + math.acos((r_c - r_p) / math.hypot(dx, dy))
+    n = (math.cos(phi), math.sin(phi))
+    t = (n[1], -n[0])
+    return (t, (sprocket[0] + r_c * n[0], sprocket[1] + r_c * n[1]),
+            (pinion[0] + r_p * n[0], pinion[1] + r_p * n[1]))
+
+
+# ---------------------------------------------------------------- kinematics
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Positions (m), unit vectors and rates of the in-plane model at one instant."""
+
+    G1: tuple[float, float]
+    P2: tuple[float, float]
+    G4: tuple[float, float]
+    v1: tuple[float, float]
+    v2: tuple[float, float]
+    v4: tuple[float, float]
+    u2: tuple[float, float]
+    du2: tuple[float, float]
+    pitch: float  # frame angle theta2, rad (nose up > 0)
+    omega1: float  # rear wheel spin, rad/s
+    omega2: float  # frame pitch rate, rad/s
+    omega3: float  # swingarm angular velocity, rad/s
+    omega4: float  # front wheel spin, rad/s
+    axis: tuple[float, float]  # fork axis unit vector, pointing up the axis
+    stroke_f: float  # front stroke, m (> 0 compression)
+    stroke_rate_f: float
+    alpha: float  # swingarm angle below the frame's -a axis, rad
+    stroke_r: float  # rear stroke l12 (alpha_ext - alpha), m (> 0 compression)
+    stroke_rate_r: float
+    arm_angle: float  # swingarm angle above the ground, pivot above axle > 0, rad
+
+    def frame_point(self, a: float, b: float) -> tuple[float, float]:
+        """World position of the frame point (a, b) in frame axes, m."""
+        (c, s), (x, y) = self.u2, self.P2
+        return (x + a * c - b * s, y + a * s + b * c)
+
+    def frame_point_velocity(self, a: float, b: float) -> tuple[float, float]:
+        """World velocity of the frame point (a, b), m/s."""
+        (dc, ds), (vx, vy) = self.du2, self.v2
+        return (vx + a * dc - b * ds, vy + a * ds + b * dc)
+
+
+def kinematics(bike: Motorcycle, q, qd) -> Kinematics:
+    """Kinematic quantities from the natural coordinates q and their rates qd (see COORDS)."""
+    ip = bike.inplane
+    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = (float(v) for v in q)
+    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = (float(v) for v in qd)
+    ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
+    ta = (-(s2 * ce + c2 * se), c2 * ce - s2 * se)
+    dta = (-(ds2 * ce + dc2 * se), dc2 * ce - ds2 * se)
+    ex, ey, dex, dey = x4 - x2, y4 - y2, vx4 - vx2, vy4 - vy2
+    zf = ex * ta[0] + ey * ta[1]
+    dzf = dex * ta[0] + dey * ta[1] + ex * dta[0] + ey * dta[1]
+    dx, dy, ddx, ddy = x1 - x2, y1 - y2, vx1 - vx2, vy1 - vy2
+    w3 = (dx * ddy - dy * ddx) / (dx * dx + dy * dy)
+    w2 = c2 * ds2 - s2 * dc2
+    alpha = math.atan2(dx * s2 - dy * c2, -(dx * c2 + dy * s2))
+    return Kinematics(
+        G1=(x1, y1), P2=(x2, y2), G4=(x4, y4), v1=(vx1, vy1), v2=(vx2, vy2), v4=(vx4, vy4),
+        u2=(c2, s2), du2=(dc2, ds2), pitch=math.atan2(s2, c2), omega1=w1, omega2=w2,
+        omega3=w3, omega4=w4, axis=ta, stroke_f=zf - ip.fork_z_ext, stroke_rate_f=dzf,
+        alpha=alpha, stroke_r=ip.l12 * (ip.shock_alpha_ext - alpha),
+        stroke_rate_r=-ip.l12 * (w3 - w2), arm_angle=math.atan2(-dy, -dx))
+
+
+# ---------------------------------------------------------------- all loads at one instant
+
+@dataclass(frozen=True)
+class Controls:
+    """Driver inputs: chain tension Tc >= 0 (N), front and rear brake demands >= 0 (N m)."""
+
+    Tc: float
+    MFf: float
+    MFr: float
+
+
+@dataclass(frozen=True)
+class BodyLoad:
+    """A force (world axes, N) at a world point (m) plus a couple (N m, counter-clockwise)."""
+
+    name: str
+    body: int  # 1 rear wheel, 2 frame+rider, 3 swingarm, 4 front wheel
+    force: tuple[float, float]
+    point: tuple[float, float]
+    torque: float = 0.0
+
+    def torque_about(self, point) -> float:
+        """Moment of this load about a world point, N m (couple included)."""
+        rx, ry = self.point[0] - point[0], self.point[1] - point[1]
+        return rx * self.force[1] - ry * self.force[0] + self.torque
+
+
+@dataclass(frozen=True)
+class LoadSet:
+    """Every applied load on the four bodies and the named quantities behind them."""
+
+    loads: tuple[BodyLoad, ...]
+    kin: Kinematics
+    Nr: float  # rear tyre load, N
+    Nf: float  # front tyre load, N
+    Sr: float  # rear longitudinal force, N (> 0 forward)
+    Sf: float  # front longitudinal force, N
+    F_fork: float  # fork force along the axis, N (> 0 extends), anti-dive excluded
+    F_anti_dive: float  # anti-dive linkage force along the axis, N (> 0 extends)
+    M_shock: float  # rear suspension couple on the swingarm, N m (> 0 extends)
+    tau_f: float  # front brake couple on the wheel, N m
+    tau_r: float  # rear brake couple on the wheel, N m
+    Tc: float  # chain tension, N
+    chain_angle: float  # rad, from the sprocket towards the pinion
+
+    def resultant(self, body: int, point) -> tuple[float, float, float]:
+        """Net force (Fx, Fy), N, and moment about a world point, N m, on one body."""
+        fx = fy = m = 0.0
+        for ld in self.loads:
+            if ld.body == body:
+                fx += ld.force[0]
+                fy += ld.force[1]
+                m += ld.torque_about(point)
+        return fx, fy, m
+
+
+def _gravity_loads(bike: Motorcycle, kin: Kinematics, g_star: float) -> list[BodyLoad]:
+    ip = bike.inplane
+    xi = ip.xi3
+    G3 = (kin.P2[0] + xi * (kin.G1[0] - kin.P2[0]), kin.P2[1] + xi * (kin.G1[1] - kin.P2[1]))
+    G2 = kin.frame_point(ip.com_a, ip.com_b)
+    return [BodyLoad("gravity", 1, (0.0, -ip.m1 * g_star), kin.G1),
+            BodyLoad("gravity", 2, (0.0, -ip.m2 * g_star), G2),
+            BodyLoad("gravity", 3, (0.0, -ip.m3 * g_star), G3),
+            BodyLoad("gravity", 4, (0.0, -ip.m4 * g_star), kin.G4)]
+
+
+def _tyre(bike: Motorcycle, centre, vel, omega, front: bool):
+    """(N, S, rolling couple) of one tyre; the ground is the plane y = 0."""
+    ip, gp = bike.inplane, bike.gross
+    R, k, c = (gp.R_f, ip.tyre_k_f, ip.tyre_c_f) if front else (gp.R_r, ip.tyre_k_r, ip.tyre_c_r)
+    N = float(tyre_normal_force(R - centre[1], -vel[1], k, c))
+    kappa = longitudinal_slip(vel[0], omega, R, ip.v_reg)
+    S = float(longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E))
+    M = float(rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg))
+    return N, S, M
+
+
+def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float) -> LoadSet:
+    """Every applied load on the four bodies at one instant, world axes.
+
+    q, qd: natural coordinates and rates (COORDS order); controls: driver inputs; g_star:
+    apparent gravity, m/s^2, acting on all four bodies (on the swingarm at its CoM). Tyre
+    forces act at the rolling-radius point below each wheel centre; internal forces appear
+    as equal and opposite loads on the two bodies they connect. Constraint reactions of the
+    joints are not included.
+    """
+    ip, gp = bike.inplane, bike.gross
+    kin = kinematics(bike, q, qd)
+    loads = _gravity_loads(bike, kin, g_star)
+    Nr, Sr, Mr = _tyre(bike, kin.G1, kin.v1, kin.omega1, front=False)
+    Nf, Sf, Mf = _tyre(bike, kin.G4, kin.v4, kin.omega4, front=True)
+    loads += [BodyLoad("tyre_r", 1, (Sr, Nr), (kin.G1[0], kin.G1[1] - gp.R_r), Mr),
+              BodyLoad("tyre_f", 4, (Sf, Nf), (kin.G4[0], kin.G4[1] - gp.R_f), Mf)]
+    D = kin.frame_point(ip.drag_a, ip.drag_b)
+    fax, fay = aero_force(kin.frame_point_velocity(ip.drag_a, ip.drag_b)[0], gp.rho, gp.CdA,
+                          gp.CzA)
+    loads.append(BodyLoad("aero", 2, (float(fax), float(fay)), D))
+    tau_f = float(brake_torque(controls.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg))
+    tau_r = float(brake_torque(controls.MFr, kin.omega1 - kin.omega3, gp.R_r, ip.v_reg))
+    F_fork = float(suspension_force(kin.stroke_f, kin.stroke_rate_f, ip.fork_k, ip.fork_c,
+                                    ip.fork_preload, ip.fork_travel, ip.fork_k_stop, 0.0))
+    F_ad = float(anti_dive_force(tau_f, gp.R_f, kin.axis[0], ip.anti_dive))
+    ax, ay = kin.axis
+    for name, F in (("fork", F_fork), ("anti_dive", F_ad)):
+        loads += [BodyLoad(name, 4, (-F * ax, -F * ay), kin.G4),
+                  BodyLoad(name, 2, (F * ax, F * ay), kin.G4)]
+    F_shock = float(suspension_force(kin.stroke_r, kin.stroke_rate_r, ip.shock_k, ip.shock_c,
+                                     ip.shock_preload, ip.shock_travel, ip.shock_k_stop,
+                                     ip.shock_prog))
+    M_shock = ip.l12 * F_shock
+    loads += [BodyLoad("shock", 3, (0.0, 0.0), kin.P2, M_shock),
+              BodyLoad("shock", 2, (0.0, 0.0), kin.P2, -M_shock),
+              BodyLoad("brake_f", 4, (0.0, 0.0), kin.G4, tau_f),
+              BodyLoad("brake_f", 2, (0.0, 0.0), kin.G4, -tau_f),
+              BodyLoad("brake_r", 1, (0.0, 0.0), kin.G1, tau_r),
+              BodyLoad("brake_r", 3, (0.0, 0.0), kin.G1, -tau_r)]
+    t, T1, T2 = chain_line(kin.G1, kin.frame_point(ip.pinion_a, ip.pinion_b), ip.r_c, ip.r_p)
+    Tc = float(controls.Tc)
+    loads += [BodyLoad("chain", 1, (Tc * t[0], Tc * t[1]), T1),
+              BodyLoad("chain", 2, (-Tc * t[0], -Tc * t[1]), T2)]
+    return LoadSet(tuple(loads), kin, Nr, Nf, Sr, Sf, F_fork, F_ad, M_shock, tau_f, tau_r, Tc,
+                   math.atan2(t[1], t[0]))
+
+
+def elastic_energy(bike: Motorcycle, q) -> float:
+    """Energy stored in tyres, fork, rear spring and stops at configuration q, J."""
+    ip, gp = bike.inplane, bike.gross
+    kin = kinematics(bike, q, np.zeros(10))
+    return float(tyre_elastic_energy(gp.R_r - kin.G1[1], ip.tyre_k_r)
+                 + tyre_elastic_energy(gp.R_f - kin.G4[1], ip.tyre_k_f)
+                 + suspension_energy(kin.stroke_f, ip.fork_k, ip.fork_preload, ip.fork_travel,
+                                     ip.fork_k_stop, 0.0)
+                 + suspension_energy(kin.stroke_r, ip.shock_k, ip.shock_preload,
+                                     ip.shock_travel, ip.shock_k_stop, ip.shock_prog))
