@@ -1,0 +1,232 @@
+"""What drives the in-plane model: apparent gravity g*(t), speed targets, the PD controller.
+
+The manoeuvre is duck-typed: any object with numpy arrays ``t, u, v, r, phi, Sf, Sr`` (s, m/s,
+m/s, rad/s, rad, N, N; Sf, Sr < 0 braking), a scalar ``lap_time`` and optionally ``s`` (arc
+length, m). :class:`moto_exu.manoeuvre.result.ManoeuvreResult` is one; :func:`synthetic_manoeuvre`
+builds another for tests.
+
+Derivatives (phi', v', r') come from not-a-knot cubic splines through the samples (C2, exact
+for cubic data); the signals are then resampled on a uniform 1 ms grid so that both engines
+read identical, cheap, linearly interpolated values.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from moto_exu.inplane.forces import Controls
+from moto_exu.params import Motorcycle
+
+GRID_DT = 1e-3  # s, resampling step of the drive signals (numerical, not physical)
+
+
+def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float) -> np.ndarray:
+    """Apparent gravity in the symmetry plane at the CoM (paper eq. A1.2), m/s^2, at times t.
+
+    g* = g cos(phi) + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi).
+    t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h CoM
+    height, m; b_v distance of the CoM ahead of the point whose lateral velocity is v, m
+    (the paper's b for v at the rear contact; 0 for v measured under the CoM).
+    """
+    t = np.asarray(t, dtype=float)
+    sp = {k: CubicSpline(t, np.asarray(a, dtype=float)) for k, a in
+          (("v", v), ("r", r), ("phi", phi))}
+    ph, dph = sp["phi"](t), sp["phi"](t, 1)
+    rr, drr, dv = np.asarray(r, dtype=float), sp["r"](t, 1), sp["v"](t, 1)
+    sph = np.sin(ph)
+    return (g * np.cos(ph) + np.asarray(u) * rr * sph - h * (dph ** 2 + rr ** 2 * sph ** 2)
+            + (dv + b_v * drr) * sph)
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """A signal sampled on a uniform time grid, linearly interpolated and clamped at the ends."""
+
+    t0: float
+    dt: float
+    values: np.ndarray
+
+    def __call__(self, t: float) -> float:
+        """Value at time t (s)."""
+        x = (t - self.t0) / self.dt
+        n = len(self.values) - 1
+        if x <= 0.0:
+            return float(self.values[0])
+        if x >= n:
+            return float(self.values[n])
+        i = int(x)
+        w = x - i
+        return float(self.values[i] * (1.0 - w) + self.values[i + 1] * w)
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Time signals from a manoeuvre: g*, target speed and distance, feed-forward forces."""
+
+    t0: float
+    t1: float
+    g_star: Uniform  # m/s^2
+    u: Uniform  # target forward speed, m/s
+    x_ref: Uniform  # target distance travelled since t0, m
+    Sf: Uniform  # manoeuvre's front longitudinal force, N
+    Sr: Uniform  # manoeuvre's rear longitudinal force, N
+    s: Uniform  # arc length, m
+
+    @classmethod
+    def from_manoeuvre(cls, bike: Motorcycle, man, *, v_at: str = "com") -> Drive:
+        """Signals of ``man`` for ``bike``; ``v_at`` is where the manoeuvre's v is measured:
+        "com" (the project's gross model, b_v = 0) or "rear_contact" (b_v = gross.b, eq. A1.2).
+        """
+        if v_at not in ("com", "rear_contact"):
+            raise ValueError(f"v_at must be 'com' or 'rear_contact', got {v_at!r}")
+        t = np.asarray(man.t, dtype=float)
+        gs = apparent_gravity(t, man.u, man.v, man.r, man.phi, g=bike.gross.g, h=bike.gross.h,
+                              b_v=bike.gross.b if v_at == "rear_contact" else 0.0)
+        n = max(int(math.ceil((t[-1] - t[0]) / GRID_DT)), 1)
+        tg = t[0] + np.arange(n + 1) * ((t[-1] - t[0]) / n)
+        dt = float(tg[1] - tg[0])
+        su = CubicSpline(t, np.asarray(man.u, dtype=float))
+        s = np.asarray(getattr(man, "s", None) if getattr(man, "s", None) is not None
+                       else su.antiderivative()(t), dtype=float)
+
+        def uni(values):
+            return Uniform(float(t[0]), dt, np.asarray(values, dtype=float))
+
+        return cls(float(t[0]), float(t[-1]), uni(CubicSpline(t, gs)(tg)), uni(su(tg)),
+                   uni(su.antiderivative()(tg)), uni(np.interp(tg, t, man.Sf)),
+                   uni(np.interp(tg, t, man.Sr)), uni(np.interp(tg, t, s)))
+
+
+@dataclass(frozen=True)
+class SpeedController:
+    """PD on the travelled distance (its D term is the speed error) plus the manoeuvre's
+    longitudinal forces as feed-forward. Positive demand: chain tension; negative: brakes.
+
+    Demand F = Sf(t) + Sr(t) + m (kp e_x + kd e_u), N, with e_x = x_ref - distance (m) and
+    e_u = u_ref - speed (m/s). F >= 0 gives Tc = F R_r / r_c. F < 0 gives brake couples
+    split as the manoeuvre's Sf/(Sf + Sr) while it brakes, else as the static front share b/p.
+    """
+
+    m: float  # kg
+    kp: float  # 1/s^2
+    kd: float  # 1/s
+    R_f: float  # m
+    R_r: float  # m
+    r_c: float  # m
+    static_front_share: float  # 1
+
+    @classmethod
+    def for_bike(cls, bike: Motorcycle) -> SpeedController:
+        """Controller with the bike's gains and geometry."""
+        ip, gp = bike.inplane, bike.gross
+        return cls(ip.mass, ip.ctrl_kp, ip.ctrl_kd, gp.R_f, gp.R_r, ip.r_c, gp.b / gp.p)
+
+    def demand(self, drive: Drive, t: float, distance: float, speed: float) -> float:
+        """Longitudinal force demand, N (distance since t0 in m, speed in m/s)."""
+        ff = drive.Sf(t) + drive.Sr(t)
+        return ff + self.m * (self.kp * (drive.x_ref(t) - distance)
+                              + self.kd * (drive.u(t) - speed))
+
+    def controls(self, drive: Drive, t: float, distance: float, speed: float) -> Controls:
+        """Chain tension and brake demands at time t (s)."""
+        F = self.demand(drive, t, distance, speed)
+        if F >= 0.0:
+            return Controls(F * self.R_r / self.r_c, 0.0, 0.0)
+        sf, sr = drive.Sf(t), drive.Sr(t)
+        share = (min(max(sf / (sf + sr), 0.0), 1.0) if sf + sr < 0.0
+                 else self.static_front_share)
+        return Controls(0.0, -F * share * self.R_f, -F * (1.0 - share) * self.R_r)
+
+
+# ---------------------------------------------------------------- synthetic manoeuvres
+
+@dataclass(frozen=True)
+class Phase:
+    """A piece of a synthetic manoeuvre: duration (s), forward acceleration (m/s^2), roll (rad)
+    reached by the end of the phase's roll blend."""
+
+    duration: float
+    accel: float
+    roll: float
+
+
+@dataclass(frozen=True)
+class SyntheticManoeuvre:
+    """Duck-typed manoeuvre (same attribute names as ManoeuvreResult)."""
+
+    t: np.ndarray
+    s: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    r: np.ndarray
+    phi: np.ndarray
+    Sf: np.ndarray
+    Sr: np.ndarray
+
+    @property
+    def lap_time(self) -> float:
+        """Duration, s."""
+        return float(self.t[-1] - self.t[0])
+
+
+# braking from 60 m/s into a steady corner, then acceleration out of it (about 30 s)
+STANDARD_PHASES = (Phase(3.0, 0.0, 0.0), Phase(4.0, -8.0, 0.0), Phase(1.5, 0.0, 0.6),
+                   Phase(6.0, 0.0, 0.9), Phase(2.0, 0.0, 0.4), Phase(9.0, 3.0, 0.0),
+                   Phase(4.5, 0.5, 0.0))
+
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def _profiles(phases, u0, blend, t):
+    """Speed and roll over t from the phase list (roll blended smoothly over ``blend`` s)."""
+    starts = np.concatenate([[0.0], np.cumsum([p.duration for p in phases])])
+    accel = np.select([(t >= a) & (t < b) for a, b in zip(starts[:-1], starts[1:], strict=True)],
+                      [p.accel for p in phases], default=0.0)
+    dt = np.diff(t, prepend=t[0])
+    u = u0 + np.cumsum(accel * dt)
+    phi = np.full_like(t, phases[0].roll)
+    for k in range(1, len(phases)):
+        phi += (phases[k].roll - phases[k - 1].roll) * _smoothstep((t - starts[k]) / blend)
+    return u, phi
+
+
+def _longitudinal_forces(bike, u, a, gs):
+    """Tyre forces for straight-line dynamics at speeds u, accelerations a, gravity gs, N."""
+    gp, ip = bike.gross, bike.inplane
+    drag = 0.5 * gp.rho * gp.CdA * u ** 2
+    Nf = (gp.m * gs * gp.b - gp.m * a * gp.h - drag * gp.h_aero) / gp.p
+    Nr = gp.m * gs - Nf
+    spin = ip.I1 / gp.R_r ** 2 + ip.I4 / gp.R_f ** 2
+    total = gp.m * a + spin * a + drag + gp.f_roll * gp.m * gs
+    brake = total < 0.0
+    Sf = np.where(brake, total * Nf / (Nf + Nr), -(gp.f_roll * Nf + ip.I4 / gp.R_f ** 2 * a))
+    return Sf, total - Sf
+
+
+def synthetic_manoeuvre(bike: Motorcycle, *, u0: float, phases=STANDARD_PHASES,
+                        blend: float = 1.0, dt: float = 0.01) -> SyntheticManoeuvre:
+    """A straight-line-plus-steady-turn manoeuvre: speed from the phases' accelerations,
+    roll blended between phases, steady-turn yaw rate r = g tan(phi)/u, v = 0.
+
+    u0 initial speed (m/s); phases: :class:`Phase` list (the first phase's roll is the initial
+    roll, so one phase with constant roll gives a constant g* = g / cos(roll)); blend: roll
+    transition time (s); dt: sampling step (s). Sf, Sr: quasi-static tyre forces (braking
+    split as the loads, traction on the rear) including drag, rolling resistance, wheel spin.
+    """
+    T = sum(p.duration for p in phases)
+    t = np.linspace(0.0, T, int(round(T / dt)) + 1)
+    u, phi = _profiles(phases, u0, blend, t)
+    r = bike.gross.g * np.tan(phi) / u
+    a = np.gradient(u, t)
+    gs = apparent_gravity(t, u, np.zeros_like(t), r, phi, g=bike.gross.g, h=bike.gross.h,
+                          b_v=0.0)
+    Sf, Sr = _longitudinal_forces(bike, u, a, gs)
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
+    return SyntheticManoeuvre(t, s, u, np.zeros_like(t), r, phi, Sf, Sr)
