@@ -195,7 +195,7 @@ def _pose_guess(bike: Motorcycle, g_star: float) -> np.ndarray:
         q = configuration(bike, 0.0, v[0], v[1], al, zf)
         return [q[1] - gp.R_r + Nr / ip.tyre_k_r, q[8] - gp.R_f + Nf / ip.tyre_k_f]
 
-    y2, th = fsolve(touch, [gp.R_r + ip.l12 * math.sin(al), 0.0], xtol=1e-12)
+    y2, th = fsolve(touch, [gp.R_r + ip.l12 * math.sin(al), 0.0], xtol=1e-9)
     return np.array([y2, th, al, zf])
 
 

@@ -1,0 +1,123 @@
+"""Force laws of moto_exu.inplane.forces: signs, limits, energies, action and reaction."""
+
+import math
+
+import numpy as np
+import pytest
+
+from moto_exu.inplane import forces as fo
+from moto_exu.inplane import handwritten as hw
+from moto_exu.params import load_bike
+
+
+@pytest.fixture(scope="module")
+def bike():
+    return load_bike("aprilia_250_1998")
+
+
+def test_tyre_is_unilateral_and_never_pulls():
+    assert fo.tyre_normal_force(-0.001, 0.0, 1e5, 100.0) == 0.0
+    assert fo.tyre_normal_force(0.002, 0.0, 1e5, 100.0) == pytest.approx(200.0)
+    assert fo.tyre_normal_force(0.001, -5.0, 1e5, 100.0) == 0.0  # fast rebound: no pull
+    assert fo.tyre_elastic_energy(-0.01, 1e5) == 0.0
+
+
+def test_slip_sign_and_magic_formula_peak():
+    R, v = 0.3, 30.0
+    assert fo.longitudinal_slip(v, -v / R, R, 0.5) == pytest.approx(0.0, abs=1e-15)
+    assert fo.longitudinal_slip(v, -1.1 * v / R, R, 0.5) > 0  # spinning faster: traction
+    assert fo.longitudinal_slip(0.0, 0.0, R, 0.5) == 0.0  # regularised at standstill
+    k = np.linspace(0, 0.5, 5001)
+    S = fo.longitudinal_force(k, 1000.0, 12.0, 1.6, 1.3, 0.0)
+    assert S.max() == pytest.approx(1300.0, rel=1e-6)
+    assert 0.10 < k[np.argmax(S)] < 0.15
+    assert fo.longitudinal_force(-0.05, 1000.0, 12.0, 1.6, 1.3, 0.0) < 0
+    assert fo.longitudinal_force(0.1, 1000.0, 0.0, 1.6, 1.3, 0.0) == 0.0  # B = 0: frictionless
+
+
+def test_resistive_couples_oppose_forward_rolling():
+    assert fo.rolling_resistance_torque(1000.0, -100.0, 0.3, 0.02, 0.5) == pytest.approx(6.0)
+    assert fo.brake_torque(200.0, -100.0, 0.3, 0.5) == pytest.approx(200.0)
+    assert fo.brake_torque(200.0, 0.0, 0.3, 0.5) == 0.0
+    fx, fy = fo.aero_force(50.0, 1.2, 0.25, 0.05)
+    assert fx == pytest.approx(-375.0) and fy == pytest.approx(75.0)
+
+
+def test_stops_and_springs():
+    assert fo.stop_force(0.05, 0.1, 1e6) == 0.0
+    assert fo.stop_force(0.11, 0.1, 1e6) == pytest.approx(1e4)
+    assert fo.stop_force(-0.01, 0.1, 1e6) == pytest.approx(-1e4)
+    assert fo.spring_force(0.1, 1e4, 100.0, 0.1, 0.0) == pytest.approx(1100.0)
+    assert fo.spring_force(0.1, 1e4, 100.0, 0.1, 0.5) == pytest.approx(1600.0)
+
+
+@pytest.mark.parametrize("s", [-0.004, 0.02, 0.07, 0.123])
+@pytest.mark.parametrize("prog", [0.0, 0.25])
+def test_suspension_energy_is_the_force_potential(s, prog):
+    args = dict(k=16e3, preload=300.0, travel=0.12, k_stop=5e5, prog=prog)
+    h = 1e-7
+    dV = (fo.suspension_energy(s + h, **args) - fo.suspension_energy(s - h, **args)) / (2 * h)
+    assert dV == pytest.approx(fo.suspension_force(s, 0.0, c=0.0, **args), rel=1e-6)
+
+
+def test_chain_line_is_the_upper_tangent():
+    G1, P = (0.0, 0.3), (0.62, 0.41)
+    t, T1, T2 = fo.chain_line(G1, P, 0.101, 0.0357)
+    n = (-t[1], t[0])  # left normal of the chain direction: up
+    assert math.hypot(*t) == pytest.approx(1.0)
+    for c, r, T in ((G1, 0.101, T1), (P, 0.0357, T2)):
+        assert math.hypot(T[0] - c[0], T[1] - c[1]) == pytest.approx(r)
+        assert (T[0] - c[0]) * n[0] + (T[1] - c[1]) * n[1] == pytest.approx(r)  # above
+    assert (T2[0] - T1[0]) * t[1] - (T2[1] - T1[1]) * t[0] == pytest.approx(0.0, abs=1e-14)
+
+
+def _state(bike):
+    q = hw.static_equilibrium(bike, 9.81)
+    qd = np.zeros(10)
+    qd[[0, 3, 7]] = 30.0
+    qd[2], qd[9] = -30.0 / bike.gross.R_r * 1.02, -30.0 / bike.gross.R_f
+    qd[4], qd[8] = 0.05, -0.1
+    return q, qd
+
+
+def test_internal_loads_are_equal_and_opposite(bike):
+    bike = bike.with_value("inplane.anti_dive", 0.7)
+    q, qd = _state(bike)
+    ls = fo.applied_loads(bike, q, qd, fo.Controls(900.0, 150.0, 40.0), 9.81)
+    internal = [ld for ld in ls.loads if ld.name not in ("gravity", "tyre_r", "tyre_f", "aero")]
+    assert {ld.name for ld in internal} == {"fork", "anti_dive", "shock", "brake_f", "brake_r",
+                                            "chain"}
+    for p in ((0.0, 0.0), (3.0, -1.0)):
+        fx = sum(ld.force[0] for ld in internal)
+        fy = sum(ld.force[1] for ld in internal)
+        m = sum(ld.torque_about(p) for ld in internal)
+        assert abs(fx) < 1e-9 and abs(fy) < 1e-9 and abs(m) < 1e-9
+
+
+def test_chain_couple_on_rear_wheel_is_rc_tc(bike):
+    q, qd = _state(bike)
+    ls = fo.applied_loads(bike, q, qd, fo.Controls(1000.0, 0.0, 0.0), 9.81)
+    chain = next(ld for ld in ls.loads if ld.name == "chain" and ld.body == 1)
+    assert chain.torque_about(q[0:2]) == pytest.approx(-bike.inplane.r_c * 1000.0)
+
+
+def test_anti_dive_only_acts_when_braking(bike):
+    bike = bike.with_value("inplane.anti_dive", 1.0)
+    q, qd = _state(bike)
+    assert fo.applied_loads(bike, q, qd, fo.Controls(500.0, 0.0, 0.0), 9.81).F_anti_dive == 0
+    ls = fo.applied_loads(bike, q, qd, fo.Controls(0.0, 200.0, 0.0), 9.81)
+    # with anti_dive = 1 it equals the axial component of the brake force tau/R
+    axial = ls.tau_f / bike.gross.R_f * (-ls.kin.axis[0])
+    assert ls.F_anti_dive == pytest.approx(axial) and ls.F_anti_dive > 0
+
+
+def test_loads_are_translation_invariant(bike):
+    q, qd = _state(bike)
+    c = fo.Controls(800.0, 0.0, 0.0)
+    a = fo.applied_loads(bike, q, qd, c, 9.81)
+    q2 = q.copy()
+    q2[[0, 3, 7]] += 1234.5
+    b = fo.applied_loads(bike, q2, qd, c, 9.81)
+    for la, lb in zip(a.loads, b.loads, strict=True):
+        assert la.force == pytest.approx(lb.force, rel=1e-12, abs=1e-9)
+        assert la.torque == pytest.approx(lb.torque, abs=1e-9)
