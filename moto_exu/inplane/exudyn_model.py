@@ -1,0 +1,580 @@
+"""Exudyn multibody model of the in-plane dynamics (the default in-plane engine).
+
+Four planar rigid bodies (``NodeRigidBody2D`` + ``ObjectRigidBody2D``, each node at the body's
+centre of mass): 1 rear wheel, 2 frame+rider, 3 swingarm, 4 front wheel. Joints: revolute
+frame-swingarm at the pivot P2, revolute swingarm-rear wheel at the axle G1, prismatic front
+wheel on the fork axis (marker 0 the wheel centre, marker 1 the frame, rotation free): 12
+coordinates, 5 constraints, 7 degrees of freedom, like the hand-written model's 10 - 3.
+
+Every force law comes from :mod:`moto_exu.inplane.forces`; this module only decides how each
+load enters Exudyn:
+
+- fork and rear suspension: ``ObjectConnectorLinearSpringDamper`` along the fork axis and
+  ``ObjectConnectorTorsionalSpringDamper`` about the pivot, with the parameter values of the
+  shared law. Where the law is not linear (progressive spring, stops) the connector carries
+  its tangent at the start of each step (stiffness = numerical slope of the shared law,
+  offset and preload so that it reproduces the law's force there);
+- tyre radial load: ``ObjectConnectorCartesianSpringDamper`` (vertical stiffness and damping
+  only) from the ground to each wheel centre, switched off while the law gives no load;
+- tyre longitudinal force and rolling-resistance couple: one ``ObjectGenericODE2`` on the two
+  wheel nodes holding the shared law linearised at the start of each step in the wheel's
+  velocities and height (force vector, damping and stiffness matrices), so that the stiff
+  slip dynamics stay implicit;
+- brakes: ``ObjectConnectorTorsionalSpringDamper`` (zero stiffness) between the brake carrier
+  and each wheel, with the shared law linearised in the relative spin;
+- chain tension, aerodynamic force: force-plus-couple loads at the bodies' centres of mass;
+  anti-dive: the fork connector's constant force;
+- apparent gravity g*(t): ``LoadMassProportional`` on every body.
+
+All per-step values are computed once per time step in a pre-step function (one call of
+:func:`forces.applied_loads`); nothing Python runs inside Newton's iterations. The cost is a
+one-step lag of the explicitly applied loads (chain, aero, controller) and a second-order
+linearisation error of the others; ``docs/inplane-validation.md`` measures it against the
+hand-written engine.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+from exudyn import itemInterface as ei
+
+from moto_exu.inplane import forces
+from moto_exu.inplane.drive import Drive, SpeedController
+from moto_exu.inplane.forces import Controls, LoadSet
+from moto_exu.inplane.handwritten import Model, constraints, trim
+from moto_exu.inplane.result import InplaneResult
+from moto_exu.params import Motorcycle
+
+BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
+NO_CONTROLS = Controls(0.0, 0.0, 0.0)
+EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the CoM
+FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
+FD_RATE = 1e-6  # m/s or rad/s, step of the numerical derivatives of tyre and brake laws
+FD_HEIGHT = 1e-7  # m, step of the tyre laws' derivative in the wheel height
+TYRE_STEPS = np.array([FD_HEIGHT, FD_RATE, FD_RATE, FD_RATE])  # y, vx, vy, omega
+
+
+# ---------------------------------------------------------------- geometry and coordinates
+
+def reference_configuration(bike: Motorcycle) -> np.ndarray:
+    """Natural coordinates (forces.COORDS) of the model's reference configuration.
+
+    Frame axes level (u2 = (1, 0)), both suspensions at full extension (zero strokes), rear
+    axle at (0, R_r). It only fixes the nodes' reference coordinates; runs start elsewhere.
+    """
+    ip = bike.inplane
+    al, z = ip.shock_alpha_ext, ip.fork_z_ext
+    x1, y1 = 0.0, bike.gross.R_r
+    x2, y2 = x1 + ip.l12 * math.cos(al), y1 + ip.l12 * math.sin(al)
+    ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
+    x4, y4 = x2 + ip.axis_l * ce - z * se, y2 + ip.axis_l * se + z * ce
+    return np.array([x1, y1, 0.0, x2, y2, 1.0, 0.0, x4, y4, 0.0])
+
+
+def _frame_offset(bike: Motorcycle, c2: float, s2: float) -> tuple[float, float]:
+    """World vector from P2 to the frame's CoM, m."""
+    a, b = bike.inplane.com_a, bike.inplane.com_b
+    return a * c2 - b * s2, a * s2 + b * c2
+
+
+def _arm_angle_world(x1, y1, x2, y2) -> float:
+    """Direction of P2 -> G1 in world axes, rad."""
+    return math.atan2(y1 - y2, x1 - x2)
+
+
+def body_coordinates(bike: Motorcycle, q, qd, arm_ref: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exudyn node coordinates (x, y, theta of each body's CoM, node order) and velocities.
+
+    q, qd: natural coordinates and rates; arm_ref: world angle of P2 -> G1 at the reference
+    configuration, rad (the swingarm node's zero rotation).
+    """
+    ip = bike.inplane
+    x1, y1, th1, x2, y2, c2, s2, x4, y4, th4 = (float(v) for v in q)
+    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = (float(v) for v in qd)
+    w2 = c2 * ds2 - s2 * dc2
+    ox, oy = _frame_offset(bike, c2, s2)
+    dx, dy, ddx, ddy = x1 - x2, y1 - y2, vx1 - vx2, vy1 - vy2
+    w3 = (dx * ddy - dy * ddx) / (dx * dx + dy * dy)
+    xi = ip.xi3
+    pos = [x1, y1, th1, x2 + ox, y2 + oy, math.atan2(s2, c2),
+           x2 + xi * dx, y2 + xi * dy, _arm_angle_world(x1, y1, x2, y2) - arm_ref, x4, y4, th4]
+    vel = [vx1, vy1, w1, vx2 - w2 * oy, vy2 + w2 * ox, w2,
+           vx2 + xi * ddx, vy2 + xi * ddy, w3, vx4, vy4, w4]
+    return np.array(pos), np.array(vel)
+
+
+def natural_coordinates(bike: Motorcycle, pos, vel) -> tuple[np.ndarray, np.ndarray]:
+    """Natural coordinates and rates (forces.COORDS) from Exudyn node coordinates (absolute,
+    node order) and velocities; inverse of :func:`body_coordinates` on the constraint set."""
+    th2, w2 = float(pos[5]), float(vel[5])
+    c2, s2 = math.cos(th2), math.sin(th2)
+    ox, oy = _frame_offset(bike, c2, s2)
+    q = np.array([pos[0], pos[1], pos[2], pos[3] - ox, pos[4] - oy, c2, s2,
+                  pos[9], pos[10], pos[11]])
+    qd = np.array([vel[0], vel[1], vel[2], vel[3] + w2 * oy, vel[4] - w2 * ox, -s2 * w2,
+                   c2 * w2, vel[9], vel[10], vel[11]])
+    return q, qd
+
+
+def body_wrench(load: forces.BodyLoad, centre) -> tuple[float, float, float]:
+    """A load as force (N) and moment (N m) about a body's centre of mass."""
+    return load.force[0], load.force[1], load.torque_about(centre)
+
+
+# ---------------------------------------------------------------- the Exudyn system
+
+@dataclass
+class ExudynModel:
+    """An assembled Exudyn system with named handles (indices) of its items."""
+
+    bike: Motorcycle
+    SC: exu.SystemContainer
+    mbs: exu.MainSystem
+    nodes: dict[int, int]
+    bodies: dict[int, int]
+    ref_pos: np.ndarray  # (12,) node reference coordinates
+    arm_ref: float  # rad, world angle of P2 -> G1 in the reference configuration
+    items: dict[str, int] = field(default_factory=dict)
+    loads: dict[str, int] = field(default_factory=dict)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Current absolute node coordinates and velocities (12,) each, node order."""
+        sd = self.mbs.systemData
+        return self.ref_pos + np.asarray(sd.GetODE2Coordinates()), \
+            np.asarray(sd.GetODE2Coordinates_t())
+
+    def natural_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Current natural coordinates and rates (forces.COORDS order)."""
+        return natural_coordinates(self.bike, *self.state())
+
+    def set_initial_state(self, q, qd) -> None:
+        """Initial node coordinates and velocities from natural ones (also the current state)."""
+        pos, vel = body_coordinates(self.bike, q, qd, self.arm_ref)
+        sd = self.mbs.systemData
+        for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+            sd.SetODE2Coordinates(pos - self.ref_pos, cfg)
+            sd.SetODE2Coordinates_t(vel, cfg)
+
+
+def _add_bodies(mbs, bike: Motorcycle, pos0: np.ndarray) -> tuple[dict, dict]:
+    ip = bike.inplane
+    props = {1: (ip.m1, ip.I1), 2: (ip.m2, ip.I2), 3: (ip.m3, ip.I3), 4: (ip.m4, ip.I4)}
+    nodes, bodies = {}, {}
+    for k, b in enumerate(BODIES):
+        ref = [float(v) for v in pos0[3 * k:3 * k + 2]] + [0.0]
+        nodes[b] = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=ref))
+        m, inertia = props[b]
+        bodies[b] = mbs.AddObject(ei.ObjectRigidBody2D(mass=m, inertia=inertia,
+                                                       nodeNumber=nodes[b]))
+    return nodes, bodies
+
+
+def _marker(mbs, body: int, local=(0.0, 0.0)) -> int:
+    return mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body,
+                                            localPosition=[float(local[0]), float(local[1]), 0.0]))
+
+
+def _local(pos0: np.ndarray, k: int, point) -> tuple[float, float]:
+    """Body-fixed coordinates of a world point in the reference configuration (all reference
+    rotations are zero, so local = world offset from the CoM)."""
+    return point[0] - pos0[3 * k], point[1] - pos0[3 * k + 1]
+
+
+def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndarray) -> None:
+    """Revolute joints at P2 and G1, prismatic fork, fork and rear spring-dampers."""
+    mbs, ip, b = m.mbs, m.bike.inplane, m.bodies
+    P2, G1 = (q_ref[3], q_ref[4]), (q_ref[0], q_ref[1])
+    mk = {"frame_P2": _marker(mbs, b[2], _local(pos0, 1, P2)),
+          "arm_P2": _marker(mbs, b[3], _local(pos0, 2, P2)),
+          "arm_G1": _marker(mbs, b[3], _local(pos0, 2, G1)),
+          "rear": _marker(mbs, b[1]), "front": _marker(mbs, b[4])}
+    ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
+    foot = (P2[0] + ip.axis_l * ce, P2[1] + ip.axis_l * se)  # foot of P2's normal on the axis
+    mk["frame_axis"] = _marker(mbs, b[2], _local(pos0, 1, foot))
+    mk["frame_G4"] = _marker(mbs, b[2], _local(pos0, 1, (q_ref[7], q_ref[8])))
+    m.items["pivot"] = mbs.AddObject(ei.ObjectJointRevolute2D(
+        markerNumbers=[mk["frame_P2"], mk["arm_P2"]]))
+    m.items["axle"] = mbs.AddObject(ei.ObjectJointRevolute2D(
+        markerNumbers=[mk["arm_G1"], mk["rear"]]))
+    m.items["fork_slide"] = mbs.AddObject(ei.ObjectJointPrismatic2D(
+        markerNumbers=[mk["front"], mk["frame_axis"]], axisMarker0=[-se, ce, 0.0],
+        normalMarker1=[ce, se, 0.0], constrainRotation=False))
+    m.items["fork"] = mbs.AddObject(ei.ObjectConnectorLinearSpringDamper(
+        markerNumbers=[mk["frame_axis"], mk["front"]], axisMarker0=[-se, ce, 0.0],
+        stiffness=ip.fork_k, damping=ip.fork_c, offset=ip.fork_z_ext, force=ip.fork_preload))
+    l2 = ip.l12 ** 2
+    m.items["shock"] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
+        markerNumbers=[mk["frame_P2"], mk["arm_P2"]], stiffness=ip.shock_k * l2,
+        damping=ip.shock_c * l2, offset=0.0, torque=-ip.l12 * ip.shock_preload))
+    for name, (carrier, wheel) in {"brake_f": (mk["frame_G4"], mk["front"]),
+                                   "brake_r": (mk["arm_G1"], mk["rear"])}.items():
+        m.items[name] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
+            markerNumbers=[carrier, wheel], stiffness=0.0, damping=0.0))
+    m.items.update({f"marker_{k}": v for k, v in mk.items()})
+
+
+def _add_tyres_and_loads(m: ExudynModel) -> None:
+    """Tyre radial connectors, the linearised tyre-force element, loads and g*."""
+    mbs, bike = m.mbs, m.bike
+    ip, gp = bike.inplane, bike.gross
+    ground = mbs.AddObject(ei.ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
+    mg = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+    for name, body, R, k, c in (("tyre_r", 1, gp.R_r, ip.tyre_k_r, ip.tyre_c_r),
+                                ("tyre_f", 4, gp.R_f, ip.tyre_k_f, ip.tyre_c_f)):
+        mw = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=m.bodies[body]))
+        m.items[name] = mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[mg, mw], stiffness=[0.0, k, 0.0], damping=[0.0, c, 0.0],
+            offset=[0.0, R, 0.0]))
+    z6 = np.zeros((6, 6))
+    m.items["tyre_slip"] = mbs.AddObject(ei.ObjectGenericODE2(
+        nodeNumbers=[m.nodes[1], m.nodes[4]], massMatrix=z6, stiffnessMatrix=z6,
+        dampingMatrix=z6, forceVector=np.zeros(6)))
+    for b in BODIES:
+        mm = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=m.bodies[b]))
+        m.loads[f"gravity_{b}"] = mbs.AddLoad(ei.LoadMassProportional(
+            markerNumber=mm, loadVector=[0.0, -gp.g, 0.0]))
+    for b in (1, 2):
+        mc = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=m.bodies[b]))
+        m.loads[f"force_{b}"] = mbs.AddLoad(ei.LoadForceVector(markerNumber=mc,
+                                                               loadVector=[0.0, 0.0, 0.0]))
+        m.loads[f"torque_{b}"] = mbs.AddLoad(ei.LoadTorqueVector(markerNumber=mc,
+                                                                 loadVector=[0.0, 0.0, 0.0]))
+
+
+def build_model(bike: Motorcycle) -> ExudynModel:
+    """Assemble the four-body Exudyn model in its reference configuration."""
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    q_ref = reference_configuration(bike)
+    arm_ref = _arm_angle_world(q_ref[0], q_ref[1], q_ref[3], q_ref[4])
+    pos0, _ = body_coordinates(bike, q_ref, np.zeros(10), arm_ref)
+    nodes, bodies = _add_bodies(mbs, bike, pos0)
+    m = ExudynModel(bike, SC, mbs, nodes, bodies, pos0, arm_ref)
+    _add_joints_and_suspensions(m, q_ref, pos0)
+    _add_tyres_and_loads(m)
+    mbs.Assemble()
+    return m
+
+
+def degrees_of_freedom(m: ExudynModel) -> int:
+    """Numerical degree of freedom of the assembled system (Exudyn's rank test)."""
+    return int(m.mbs.ComputeSystemDegreeOfFreedom()["degreeOfFreedom"])
+
+
+# ---------------------------------------------------------------- inputs and per-step update
+
+@dataclass(frozen=True)
+class Inputs:
+    """What drives a run: apparent gravity and driver controls as functions of time.
+
+    With a ``drive`` and a ``controller`` the controls come from the PD speed controller on the
+    pivot's forward travel (x2 - x2_0) and speed (like the hand-written engine); otherwise
+    g_const (m/s^2) and controls_const apply throughout.
+    """
+
+    drive: Drive | None = None
+    controller: SpeedController | None = None
+    g_const: float = 0.0
+    controls_const: Controls = NO_CONTROLS
+    x2_0: float = 0.0
+
+    def g_star(self, t: float) -> float:
+        """Apparent gravity at time t (s), m/s^2."""
+        return self.drive.g_star(t) if self.drive else self.g_const
+
+    def u_ref(self, t: float) -> float:
+        """Target speed at time t, m/s (0 without a drive)."""
+        return self.drive.u(t) if self.drive else 0.0
+
+    def arc(self, t: float) -> float:
+        """Manoeuvre arc length at time t, m (0 without a drive)."""
+        return self.drive.s(t) if self.drive else 0.0
+
+    def controls(self, t: float, x2: float, u: float) -> Controls:
+        """Controls at time t for the pivot at x2 (m) moving at u (m/s)."""
+        if self.controller is None:
+            return self.controls_const
+        return self.controller.controls(self.drive, t, x2 - self.x2_0, u)
+
+
+def _elastic_tangent(stroke: float, k, preload, travel, k_stop, prog) -> tuple[float, float]:
+    """(force, slope) of the shared suspension law without damping, N and N/m."""
+    s = np.array([stroke, stroke - FD_STROKE, stroke + FD_STROKE])
+    f = forces.suspension_force(s, 0.0, k, 0.0, preload, travel, k_stop, prog)
+    return float(f[0]), float((f[2] - f[1]) / (2.0 * FD_STROKE))
+
+
+def _is_linear(stroke: float, travel: float, prog: float) -> bool:
+    """True where the shared suspension law is exactly the connector's linear law."""
+    return prog == 0.0 and FD_STROKE < stroke < travel - FD_STROKE
+
+
+def _tyre_jacobians(bike: Motorcycle, base: np.ndarray, pos, vel) -> np.ndarray:
+    """Derivatives of the shared tyre laws' longitudinal force S (N) and rolling couple M
+    (N m) of both wheels in (y, vx, vy, omega), by one-sided differences from ``base``
+    ((2, 2): S and M of rear and front at the current state). Returns (2, 2, 4)."""
+    ip, gp = bike.inplane, bike.gross
+    X = np.repeat(np.array([[pos[1], vel[0], vel[1], vel[2]],
+                            [pos[10], vel[9], vel[10], vel[11]]]), 4, axis=0)
+    X += np.tile(np.diag(TYRE_STEPS), (2, 1))
+    R = np.repeat([gp.R_r, gp.R_f], 4)
+    N = forces.tyre_normal_force(R - X[:, 0], -X[:, 2], np.repeat([ip.tyre_k_r, ip.tyre_k_f], 4),
+                                 np.repeat([ip.tyre_c_r, ip.tyre_c_f], 4))
+    kappa = forces.longitudinal_slip(X[:, 1], X[:, 3], R, ip.v_reg)
+    S = forces.longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E)
+    M = forces.rolling_resistance_torque(N, X[:, 3], R, gp.f_roll, ip.v_reg)
+    SM = np.stack([S.reshape(2, 4), M.reshape(2, 4)], axis=1)  # (wheel, S|M, variable)
+    return (SM - base[:, :, None]) / TYRE_STEPS
+
+
+class StepUpdater:
+    """Pre-step function: evaluates the shared loads once per step and writes them into the
+    Exudyn items; records the outputs every ``record_every`` steps."""
+
+    def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, record_every: int):
+        self.m, self.inp, self.dt, self.every = model, inputs, dt, record_every
+        self.count = 0
+        self.rows: list[tuple] = []
+        self.states: list[tuple[np.ndarray, np.ndarray]] = []
+        self._last = {}  # last values written, to skip unchanged writes
+        self.z6 = np.zeros((6, 6))
+
+    def __call__(self, mbs, t: float) -> bool:
+        """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
+        still the one at the step's start t - dt."""
+        self.update(t - self.dt)
+        return True
+
+    def update(self, t: float, record: bool = True) -> LoadSet:
+        """Write all per-step values for the step [t, t + dt]; returns the loads used.
+
+        Exudyn's generalized-alpha enforces the equations at the step's end, so time signals
+        (g*, controls) are taken at t + dt, the controller seeing the pivot's position and
+        speed extrapolated to t + dt with its current speed and acceleration; state-dependent
+        loads are linearised about the state at t.
+        """
+        m, dt = self.m, self.dt
+        pos, vel = m.state()
+        q, qd = natural_coordinates(m.bike, pos, vel)
+        if record:
+            if self.count % self.every == 0:
+                self.record(t, q, qd)
+            self.count += 1
+        a2 = self._pivot_acceleration(pos, vel)
+        c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt)
+        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt))
+        self._gravity(self.inp.g_star(t + dt))
+        self._explicit(ls, pos)
+        self._suspensions(ls)
+        self._brakes(c, vel)
+        self._tyres(ls, pos, vel)
+        return ls
+
+    def _pivot_acceleration(self, pos, vel) -> float:
+        """Forward acceleration of the pivot P2, m/s^2, from the frame node's accelerations."""
+        acc = self.m.mbs.systemData.GetODE2Coordinates_tt()
+        ox, oy = _frame_offset(self.m.bike, math.cos(pos[5]), math.sin(pos[5]))
+        return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
+
+    def _set(self, key, kind: str, index: int, name: str, value) -> None:
+        """Write an item parameter unless it is unchanged."""
+        if self._last.get(key) == value:
+            return
+        self._last[key] = value
+        if kind == "load":
+            self.m.mbs.SetLoadParameter(index, name, value)
+        else:
+            self.m.mbs.SetObjectParameter(index, name, value)
+
+    def _gravity(self, g_star: float) -> None:
+        for b in BODIES:
+            self._set(("g", b), "load", self.m.loads[f"gravity_{b}"], "loadVector",
+                      [0.0, -g_star, 0.0])
+
+    def _explicit(self, ls: LoadSet, pos) -> None:
+        acc = {1: [0.0, 0.0, 0.0], 2: [0.0, 0.0, 0.0]}
+        for ld in ls.loads:
+            if ld.name in EXPLICIT_LOADS:
+                k = BODIES.index(ld.body)
+                w = body_wrench(ld, (pos[3 * k], pos[3 * k + 1]))
+                a = acc[ld.body]
+                a[0] += w[0]
+                a[1] += w[1]
+                a[2] += w[2]
+        for b, (fx, fy, mz) in acc.items():
+            self._set(("f", b), "load", self.m.loads[f"force_{b}"], "loadVector", [fx, fy, 0.0])
+            self._set(("t", b), "load", self.m.loads[f"torque_{b}"], "loadVector", [0.0, 0.0, mz])
+
+    def _suspensions(self, ls: LoadSet) -> None:
+        ip, kin, items = self.m.bike.inplane, ls.kin, self.m.items
+        fork = items["fork"]
+        if _is_linear(kin.stroke_f, ip.fork_travel, 0.0):
+            params = (ip.fork_k, ip.fork_z_ext, ip.fork_preload + ls.F_anti_dive)
+        else:
+            f, k = _elastic_tangent(kin.stroke_f, ip.fork_k, ip.fork_preload, ip.fork_travel,
+                                    ip.fork_k_stop, 0.0)
+            params = (k, kin.stroke_f + ip.fork_z_ext, f + ls.F_anti_dive)
+        for name, v in zip(("stiffness", "offset", "force"), params, strict=True):
+            self._set(("fork", name), "obj", fork, name, v)
+        l12 = ip.l12
+        if _is_linear(kin.stroke_r, ip.shock_travel, ip.shock_prog):
+            params = (ip.shock_k * l12 ** 2, 0.0, -l12 * ip.shock_preload)
+        else:
+            f, k = _elastic_tangent(kin.stroke_r, ip.shock_k, ip.shock_preload, ip.shock_travel,
+                                    ip.shock_k_stop, ip.shock_prog)
+            params = (k * l12 ** 2, -kin.stroke_r / l12, -l12 * f)
+        for name, v in zip(("stiffness", "offset", "torque"), params, strict=True):
+            self._set(("shock", name), "obj", items["shock"], name, v)
+
+    def _brakes(self, c: Controls, vel) -> None:
+        gp, ip = self.m.bike.gross, self.m.bike.inplane
+        for name, demand, w_rel, R in (("brake_f", c.MFf, vel[11] - vel[5], gp.R_f),
+                                       ("brake_r", c.MFr, vel[2] - vel[8], gp.R_r)):
+            w = np.array([w_rel, w_rel + FD_RATE])
+            tau = forces.brake_torque(demand, w, R, ip.v_reg)
+            d = -float(tau[1] - tau[0]) / FD_RATE
+            item = self.m.items[name]
+            self._set((name, "d"), "obj", item, "damping", d)
+            self._set((name, "v"), "obj", item, "velocityOffset", float(w_rel) if d else 0.0)
+            self._set((name, "t"), "obj", item, "torque", -float(tau[0]))
+
+    def _tyres(self, ls: LoadSet, pos, vel) -> None:
+        m = self.m
+        gp = m.bike.gross
+        torques = {ld.name: ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f")}
+        base = np.array([[ls.Sr, torques["tyre_r"]], [ls.Sf, torques["tyre_f"]]])
+        dSM = _tyre_jacobians(m.bike, base, pos, vel)
+        K, D, f = self.z6.copy(), self.z6.copy(), np.zeros(6)
+        disp = pos - m.ref_pos
+        for j, (name, k, N, R) in enumerate((("tyre_r", 0, ls.Nr, gp.R_r),
+                                             ("tyre_f", 9, ls.Nf, gp.R_f))):
+            self._set((name, "on"), "obj", m.items[name], "activeConnector", bool(N > 0.0))
+            # generalised force on (x, y, theta): (S, 0, R S + M), derivatives in y, vx, vy, w
+            dS, dT = dSM[j, 0], R * dSM[j, 0] + dSM[j, 1]
+            Jq = np.array([[0.0, dS[0], 0.0], [0.0, 0.0, 0.0], [0.0, dT[0], 0.0]])
+            Jv = np.array([dS[1:], [0.0, 0.0, 0.0], dT[1:]])
+            i = 3 * j
+            K[i:i + 3, i:i + 3], D[i:i + 3, i:i + 3] = -Jq, -Jv
+            F0 = np.array([base[j, 0], 0.0, R * base[j, 0] + base[j, 1]])
+            f[i:i + 3] = F0 - Jq @ disp[k:k + 3] - Jv @ vel[k:k + 3]
+        item = m.items["tyre_slip"]
+        m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
+        m.mbs.SetObjectParameter(item, "dampingMatrix", D)
+        m.mbs.SetObjectParameter(item, "forceVector", f)
+
+    def record(self, t: float, q, qd) -> None:
+        """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
+        inp = self.inp
+        ls = forces.applied_loads(self.m.bike, q, qd, inp.controls(t, q[3], qd[3]),
+                                  inp.g_star(t))
+        kin = ls.kin
+        self.states.append((np.array(q), np.array(qd)))
+        self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
+                          kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, ls.Tc, ls.tau_f, ls.tau_r,
+                          qd[3], inp.u_ref(t), inp.g_star(t),
+                          float(np.max(np.abs(constraints(self.m.bike, q))))))
+
+
+OUTPUTS = ("t", "s", "stroke_f", "stroke_r", "arm_angle", "pitch", "Nf", "Nr", "Sf", "Sr", "Tc",
+           "MFf", "MFr", "u", "u_target", "g_star", "constraint_error")
+
+
+# ---------------------------------------------------------------- running
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Numerical settings of the Exudyn run (not physics)."""
+
+    dt: float = 2e-3  # s, fixed time step
+    spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
+    newton_rtol: float = 1e-8  # Newton relative tolerance
+    dt_out: float = 0.01  # s, output interval (a multiple of dt)
+
+
+def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.SimulationSettings:
+    sim = exu.SimulationSettings()
+    ti = sim.timeIntegration
+    ti.startTime, ti.endTime = t0, t1
+    ti.numberOfSteps = max(int(round((t1 - t0) / opt.dt)), 1)
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = opt.spectral_radius
+    ti.newton.relativeTolerance = opt.newton_rtol
+    ti.newton.useModifiedNewton = True
+    ti.newton.modifiedNewtonJacUpdatePerStep = True
+    sim.solution.file.write = False
+    sim.solution.sensors.writePeriod = t1 - t0
+    sim.show.statistics = False
+    sim.show.computationTime = False
+    return sim
+
+
+def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
+        opt: SolverOptions = SolverOptions()) -> StepUpdater:
+    """Integrate from the natural state (q0, qd0) at t0 to t1 (s); returns the updater holding
+    the recorded outputs (rows and natural states every ``opt.dt_out``)."""
+    every = max(int(round(opt.dt_out / opt.dt)), 1)
+    upd = StepUpdater(model, inputs, opt.dt, every)
+    model.set_initial_state(q0, qd0)
+    upd.update(t0, record=False)  # initial accelerations see the loads at t0
+    model.mbs.SetPreStepUserFunction(upd)
+    if not model.mbs.SolveDynamic(_simulation_settings(opt, t0, t1)):
+        raise RuntimeError("Exudyn time integration failed")
+    pos, vel = model.state()
+    q, qd = natural_coordinates(model.bike, pos, vel)
+    if upd.count % every == 0:
+        upd.record(t1, q, qd)
+    return upd
+
+
+def _result(upd: StepUpdater, meta: dict) -> InplaneResult:
+    data = np.array(upd.rows)
+    return InplaneResult({name: data[:, i] for i, name in enumerate(OUTPUTS)}, meta)
+
+
+def simulate_free_exudyn(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
+                         controls: Controls = NO_CONTROLS,
+                         opt: SolverOptions = SolverOptions()):
+    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s.
+
+    Same contract as :func:`moto_exu.inplane.handwritten.simulate_free`: returns (t, q, qd)
+    arrays of shapes (n,), (n, 10), (n, 10) every ``opt.dt_out``.
+    """
+    upd = run(build_model(bike), q0, qd0, Inputs(g_const=g_star, controls_const=controls),
+              0.0, t_end, opt)
+    t = np.array([r[0] for r in upd.rows])
+    return t, np.array([s[0] for s in upd.states]), np.array([s[1] for s in upd.states])
+
+
+def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt,
+                    variant: str | None = None, v_at: str = "com",
+                    opt: SolverOptions | None = None) -> InplaneResult:
+    """Follow a manoeuvre's speed with the PD controller under its apparent gravity (Exudyn).
+
+    Same inputs, initial state (the hand-written engine's trim at the initial speed) and
+    output columns as :func:`moto_exu.inplane.handwritten.simulate_handwritten`. ``variant``:
+    a Fig. 9 design variant applied to ``bike`` (None: use ``bike`` as given); dt: time step,
+    s (ignored if ``opt`` is given).
+    """
+    from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
+
+    wall = time.perf_counter()
+    if variant is not None:
+        bike = apply_variant(bike, variant)
+    opt = opt or SolverOptions(dt=dt)
+    drive = Drive.from_manoeuvre(bike, manoeuvre, v_at=v_at)
+    ctrl = SpeedController.for_bike(bike)
+    c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
+    q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0)
+    inputs = Inputs(drive, ctrl, x2_0=float(q0[3]))
+    upd = run(build_model(bike), q0, qd0, inputs, drive.t0, drive.t1, opt)
+    meta = {"engine": "exudyn", "variant": variant or "reference", "dt": opt.dt,
+            "spectral_radius": opt.spectral_radius, "newton_rtol": opt.newton_rtol,
+            "bike": bike.identity(), "v_at": v_at, "exudyn": exu.__version__}
+    res = _result(upd, meta)
+    res.meta["wall_time"] = time.perf_counter() - wall
+    return res
