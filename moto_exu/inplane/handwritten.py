@@ -324,7 +324,8 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
             "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),
             "bike": bike.identity(), "v_at": v_at}
     res = _collect(model, inp, sol.t, sol.y[:10].T, sol.y[10:].T)
-    res.meta.update(meta, wall_time=time.perf_counter() - wall)
+    res.meta.update(meta, g_star_range=[float(res.g_star.min()), float(res.g_star.max())],
+                    wall_time=time.perf_counter() - wall)
     return res
 
 
