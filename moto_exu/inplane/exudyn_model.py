@@ -57,6 +57,7 @@ FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
 FD_RATE = 1e-6  # m/s or rad/s, step of the numerical derivatives of tyre and brake laws
 FD_HEIGHT = 1e-7  # m, step of the tyre laws' derivative in the wheel height
 TYRE_STEPS = np.array([FD_HEIGHT, FD_RATE, FD_RATE, FD_RATE])  # y, vx, vy, omega
+TYRE_DIAG = np.diag(TYRE_STEPS)
 
 
 # ---------------------------------------------------------------- geometry and coordinates
@@ -314,21 +315,36 @@ def _is_linear(stroke: float, travel: float, prog: float) -> bool:
     return prog == 0.0 and FD_STROKE < stroke < travel - FD_STROKE
 
 
-def _tyre_jacobians(bike: Motorcycle, base: np.ndarray, pos, vel) -> np.ndarray:
+@dataclass(frozen=True)
+class _TyreConstants:
+    """Per-wheel constants of the tyre laws, repeated for the four perturbed evaluations of
+    each wheel (rear first)."""
+
+    R: np.ndarray
+    k: np.ndarray
+    c: np.ndarray
+    R_wheel: np.ndarray  # (2,) rolling radii, m
+
+    @classmethod
+    def of(cls, bike: Motorcycle) -> _TyreConstants:
+        ip, gp = bike.inplane, bike.gross
+        return cls(np.repeat([gp.R_r, gp.R_f], 4), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 4),
+                   np.repeat([ip.tyre_c_r, ip.tyre_c_f], 4), np.array([gp.R_r, gp.R_f]))
+
+
+def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos,
+                    vel) -> np.ndarray:
     """Derivatives of the shared tyre laws' longitudinal force S (N) and rolling couple M
     (N m) of both wheels in (y, vx, vy, omega), by one-sided differences from ``base``
     ((2, 2): S and M of rear and front at the current state). Returns (2, 2, 4)."""
     ip, gp = bike.inplane, bike.gross
-    X = np.repeat(np.array([[pos[1], vel[0], vel[1], vel[2]],
-                            [pos[10], vel[9], vel[10], vel[11]]]), 4, axis=0)
-    X += np.tile(np.diag(TYRE_STEPS), (2, 1))
-    R = np.repeat([gp.R_r, gp.R_f], 4)
-    N = forces.tyre_normal_force(R - X[:, 0], -X[:, 2], np.repeat([ip.tyre_k_r, ip.tyre_k_f], 4),
-                                 np.repeat([ip.tyre_c_r, ip.tyre_c_f], 4))
-    kappa = forces.longitudinal_slip(X[:, 1], X[:, 3], R, ip.v_reg)
+    state = np.array([[pos[1], vel[0], vel[1], vel[2]], [pos[10], vel[9], vel[10], vel[11]]])
+    X = (state[:, None, :] + TYRE_DIAG).reshape(8, 4)
+    N = forces.tyre_normal_force(tc.R - X[:, 0], -X[:, 2], tc.k, tc.c)
+    kappa = forces.longitudinal_slip(X[:, 1], X[:, 3], tc.R, ip.v_reg)
     S = forces.longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E)
-    M = forces.rolling_resistance_torque(N, X[:, 3], R, gp.f_roll, ip.v_reg)
-    SM = np.stack([S.reshape(2, 4), M.reshape(2, 4)], axis=1)  # (wheel, S|M, variable)
+    M = forces.rolling_resistance_torque(N, X[:, 3], tc.R, gp.f_roll, ip.v_reg)
+    SM = np.array([S.reshape(2, 4), M.reshape(2, 4)]).transpose(1, 0, 2)
     return (SM - base[:, :, None]) / TYRE_STEPS
 
 
@@ -342,7 +358,9 @@ class StepUpdater:
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
         self._last = {}  # last values written, to skip unchanged writes
-        self.z6 = np.zeros((6, 6))
+        self.tyre = _TyreConstants.of(model.bike)
+        # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
+        self.K, self.D, self.f = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
 
     def __call__(self, mbs, t: float) -> bool:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
@@ -435,33 +453,37 @@ class StepUpdater:
         gp, ip = self.m.bike.gross, self.m.bike.inplane
         for name, demand, w_rel, R in (("brake_f", c.MFf, vel[11] - vel[5], gp.R_f),
                                        ("brake_r", c.MFr, vel[2] - vel[8], gp.R_r)):
+            item = self.m.items[name]
+            if demand == 0.0 and self._last.get((name, "t")) == 0.0:
+                continue
             w = np.array([w_rel, w_rel + FD_RATE])
             tau = forces.brake_torque(demand, w, R, ip.v_reg)
             d = -float(tau[1] - tau[0]) / FD_RATE
-            item = self.m.items[name]
             self._set((name, "d"), "obj", item, "damping", d)
             self._set((name, "v"), "obj", item, "velocityOffset", float(w_rel) if d else 0.0)
             self._set((name, "t"), "obj", item, "torque", -float(tau[0]))
 
     def _tyres(self, ls: LoadSet, pos, vel) -> None:
-        m = self.m
-        gp = m.bike.gross
-        torques = {ld.name: ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f")}
-        base = np.array([[ls.Sr, torques["tyre_r"]], [ls.Sf, torques["tyre_f"]]])
-        dSM = _tyre_jacobians(m.bike, base, pos, vel)
-        K, D, f = self.z6.copy(), self.z6.copy(), np.zeros(6)
+        m, tc = self.m, self.tyre
+        Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
+        base = np.array([[ls.Sr, Mr], [ls.Sf, Mf]])
+        dSM = _tyre_jacobians(m.bike, tc, base, pos, vel)
+        # generalised force on each wheel's (x, y, theta): (S, 0, R S + M); derivatives of
+        # its rows x and theta in (y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
+        K, D, f = self.K, self.D, self.f
         disp = pos - m.ref_pos
-        for j, (name, k, N, R) in enumerate((("tyre_r", 0, ls.Nr, gp.R_r),
-                                             ("tyre_f", 9, ls.Nf, gp.R_f))):
-            self._set((name, "on"), "obj", m.items[name], "activeConnector", bool(N > 0.0))
-            # generalised force on (x, y, theta): (S, 0, R S + M), derivatives in y, vx, vy, w
-            dS, dT = dSM[j, 0], R * dSM[j, 0] + dSM[j, 1]
-            Jq = np.array([[0.0, dS[0], 0.0], [0.0, 0.0, 0.0], [0.0, dT[0], 0.0]])
-            Jv = np.array([dS[1:], [0.0, 0.0, 0.0], dT[1:]])
+        for j, k in ((0, 0), (1, 9)):
+            R, S0, M0 = tc.R_wheel[j], base[j, 0], base[j, 1]
+            dS = dSM[j, 0]
+            dT = R * dS + dSM[j, 1]
             i = 3 * j
-            K[i:i + 3, i:i + 3], D[i:i + 3, i:i + 3] = -Jq, -Jv
-            F0 = np.array([base[j, 0], 0.0, R * base[j, 0] + base[j, 1]])
-            f[i:i + 3] = F0 - Jq @ disp[k:k + 3] - Jv @ vel[k:k + 3]
+            K[i, i + 1], K[i + 2, i + 1] = -dS[0], -dT[0]
+            D[i, i:i + 3], D[i + 2, i:i + 3] = -dS[1:], -dT[1:]
+            y, vx, vy, w = disp[k + 1], vel[k], vel[k + 1], vel[k + 2]
+            f[i] = S0 - dS[0] * y - dS[1] * vx - dS[2] * vy - dS[3] * w
+            f[i + 2] = R * S0 + M0 - dT[0] * y - dT[1] * vx - dT[2] * vy - dT[3] * w
+        for name, N in (("tyre_r", ls.Nr), ("tyre_f", ls.Nf)):
+            self._set((name, "on"), "obj", m.items[name], "activeConnector", bool(N > 0.0))
         item = m.items["tyre_slip"]
         m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)
@@ -490,7 +512,7 @@ OUTPUTS = ("t", "s", "stroke_f", "stroke_r", "arm_angle", "pitch", "Nf", "Nr", "
 class SolverOptions:
     """Numerical settings of the Exudyn run (not physics)."""
 
-    dt: float = 2e-3  # s, fixed time step
+    dt: float = 2.5e-3  # s, fixed time step
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-8  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval (a multiple of dt)
