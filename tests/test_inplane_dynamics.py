@@ -143,3 +143,22 @@ def test_variants_act_as_in_fig_9(bike):
     assert _step(variant(bike, "anti-dive"), brake)[0] < ref_b[0] - 0.005
     assert _step(variant(bike, "progressive"), brake)[1] > ref_b[1] + 0.0005
     assert _step(variant(bike, "pinion-down"), thrust)[1] < 2.0 * ref_t[1]
+
+
+def test_bump_lifts_front_then_rear(bike):
+    """A 20 mm cosine bump 5 m ahead at 20 m/s: front, then rear compress, p/u apart."""
+    road = fo.CosineBump(x0=5.0, length=0.5, height_max=0.02)
+    model = hw.Model.build(bike)
+    q0, qd0, _ = hw.trim(model, G, 20.0)
+    q0 = q0.copy()
+    q0[[0, 3, 7]] -= q0[7]  # front axle at x = 0
+    t, q, qd = hw.simulate_free(bike, q0, qd0, 0.8, g_star=G, road=road, dt_out=0.002)
+    kin = [fo.kinematics(bike, q[i], qd[i]) for i in range(len(t))]
+    sf = np.array([k.stroke_f for k in kin]) - kin[0].stroke_f
+    sr = np.array([k.stroke_r for k in kin]) - kin[0].stroke_r
+    assert sf.max() > 0.005 and sr.max() > 0.005
+    lag = t[np.argmax(sr)] - t[np.argmax(sf)]
+    assert lag == pytest.approx(bike.gross.p / 20.0, rel=0.2)
+    flat = fo.applied_loads(bike, q0, qd0, hw.NO_CONTROLS, G)
+    on_road = fo.applied_loads(bike, q0, qd0, hw.NO_CONTROLS, G, road=road, x_offset=-100.0)
+    assert flat.Nf == on_road.Nf and flat.Nr == on_road.Nr

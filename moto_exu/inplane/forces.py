@@ -144,6 +144,39 @@ def chain_line(sprocket, pinion, r_c, r_p):
             (pinion[0] + r_p * n[0], pinion[1] + r_p * n[1]))
 
 
+# ---------------------------------------------------------------- road profile
+
+@dataclass(frozen=True)
+class CosineBump:
+    """Road height h(x) = H (1 - cos(2 pi (x - x0)/L))/2 on x0 <= x <= x0 + L, else 0, m.
+
+    Any object with ``height(x)`` (m) and ``slope(x)`` (dh/dx, 1) can serve as a road; the
+    tyre is a vertical point follower: deflection R - (y - h(x)) under the wheel centre.
+    """
+
+    x0: float  # m, start of the bump
+    length: float  # m
+    height_max: float  # m
+
+    def height(self, x: float) -> float:
+        """Road height at x, m."""
+        z = (x - self.x0) / self.length
+        if z <= 0.0 or z >= 1.0:
+            return 0.0
+        return 0.5 * self.height_max * (1.0 - math.cos(2.0 * math.pi * z))
+
+    def slope(self, x: float) -> float:
+        """dh/dx at x, 1."""
+        z = (x - self.x0) / self.length
+        if z <= 0.0 or z >= 1.0:
+            return 0.0
+        return math.pi * self.height_max / self.length * math.sin(2.0 * math.pi * z)
+
+
+def _ground(road, x: float) -> tuple[float, float]:
+    return (0.0, 0.0) if road is None else (road.height(x), road.slope(x))
+
+
 # ---------------------------------------------------------------- kinematics
 
 @dataclass(frozen=True)
@@ -272,31 +305,37 @@ def _gravity_loads(bike: Motorcycle, kin: Kinematics, g_star: float) -> list[Bod
             BodyLoad("gravity", 4, (0.0, -ip.m4 * g_star), kin.G4)]
 
 
-def _tyre(bike: Motorcycle, centre, vel, omega, front: bool):
-    """(N, S, rolling couple) of one tyre; the ground is the plane y = 0."""
+def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
+    """(N, S, rolling couple) of one tyre over the ground (height, slope) under its centre."""
     ip, gp = bike.inplane, bike.gross
     R, k, c = (gp.R_f, ip.tyre_k_f, ip.tyre_c_f) if front else (gp.R_r, ip.tyre_k_r, ip.tyre_c_r)
-    N = float(tyre_normal_force(R - centre[1], -vel[1], k, c))
+    h, dh = ground
+    N = float(tyre_normal_force(R - centre[1] + h, dh * vel[0] - vel[1], k, c))
     kappa = longitudinal_slip(vel[0], omega, R, ip.v_reg)
     S = float(longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E))
     M = float(rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg))
     return N, S, M
 
 
-def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float) -> LoadSet:
+def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
+                  road=None, x_offset: float = 0.0) -> LoadSet:
     """Every applied load on the four bodies at one instant, world axes.
 
     q, qd: natural coordinates and rates (COORDS order); controls: driver inputs; g_star:
     apparent gravity, m/s^2, acting on all four bodies (on the swingarm at its CoM). Tyre
     forces act at the rolling-radius point below each wheel centre; internal forces appear
     as equal and opposite loads on the two bodies they connect. Constraint reactions of the
-    joints are not included.
+    joints are not included. road: None (flat ground y = 0) or an object with ``height(x)``
+    and ``slope(x)`` (e.g. :class:`CosineBump`), looked up at x + x_offset (m) when the
+    engine stores x relative to a moving reference.
     """
     ip, gp = bike.inplane, bike.gross
     kin = kinematics(bike, q, qd)
     loads = _gravity_loads(bike, kin, g_star)
-    Nr, Sr, Mr = _tyre(bike, kin.G1, kin.v1, kin.omega1, front=False)
-    Nf, Sf, Mf = _tyre(bike, kin.G4, kin.v4, kin.omega4, front=True)
+    Nr, Sr, Mr = _tyre(bike, kin.G1, kin.v1, kin.omega1, False,
+                       _ground(road, kin.G1[0] + x_offset))
+    Nf, Sf, Mf = _tyre(bike, kin.G4, kin.v4, kin.omega4, True,
+                       _ground(road, kin.G4[0] + x_offset))
     loads += [BodyLoad("tyre_r", 1, (Sr, Nr), (kin.G1[0], kin.G1[1] - gp.R_r), Mr),
               BodyLoad("tyre_f", 4, (Sf, Nf), (kin.G4[0], kin.G4[1] - gp.R_f), Mf)]
     D = kin.frame_point(ip.drag_a, ip.drag_b)
@@ -330,12 +369,13 @@ def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float) ->
                    math.atan2(t[1], t[0]))
 
 
-def elastic_energy(bike: Motorcycle, q) -> float:
+def elastic_energy(bike: Motorcycle, q, *, road=None, x_offset: float = 0.0) -> float:
     """Energy stored in tyres, fork, rear spring and stops at configuration q, J."""
     ip, gp = bike.inplane, bike.gross
     kin = kinematics(bike, q, np.zeros(10))
-    return float(tyre_elastic_energy(gp.R_r - kin.G1[1], ip.tyre_k_r)
-                 + tyre_elastic_energy(gp.R_f - kin.G4[1], ip.tyre_k_f)
+    hr, hf = _ground(road, kin.G1[0] + x_offset)[0], _ground(road, kin.G4[0] + x_offset)[0]
+    return float(tyre_elastic_energy(gp.R_r - kin.G1[1] + hr, ip.tyre_k_r)
+                 + tyre_elastic_energy(gp.R_f - kin.G4[1] + hf, ip.tyre_k_f)
                  + suspension_energy(kin.stroke_f, ip.fork_k, ip.fork_preload, ip.fork_travel,
                                      ip.fork_k_stop, 0.0)
                  + suspension_energy(kin.stroke_r, ip.shock_k, ip.shock_preload,

@@ -146,14 +146,14 @@ class Model:
         lam = np.linalg.solve(J @ MJ, J @ (self.Minv @ Q) - rhs)
         return self.Minv @ Q - MJ @ lam, lam
 
-    def energy(self, q, qd, g_star: float) -> float:
-        """Kinetic + gravitational (ground at y = 0) + elastic energy, J."""
+    def energy(self, q, qd, g_star: float, road=None) -> float:
+        """Kinetic + gravitational (datum y = 0) + elastic energy, J."""
         ip = self.bike.inplane
         xi = ip.xi3
         yG2 = q[4] + ip.com_a * q[6] + ip.com_b * q[5]
         yG3 = q[4] + xi * (q[1] - q[4])
         V = g_star * (ip.m1 * q[1] + ip.m2 * yG2 + ip.m3 * yG3 + ip.m4 * q[8])
-        return float(0.5 * qd @ self.M @ qd + V + elastic_energy(self.bike, q))
+        return float(0.5 * qd @ self.M @ qd + V + elastic_energy(self.bike, q, road=road))
 
 
 # ---------------------------------------------------------------- configurations
@@ -253,12 +253,21 @@ class _Inputs:
     g_const: float
     controls_const: Controls
     x2_0: float
+    road: object = None  # None (flat) or an object with height(x), slope(x)
 
     def g_star(self, t: float) -> float:
         return self.drive.g_star(t) if self.drive else self.g_const
 
     def u_ref(self, t: float) -> float:
         return self.drive.u(t) if self.drive else 0.0
+
+    def x_ref(self, t: float) -> float:
+        return self.drive.x_ref(t) if self.drive else 0.0
+
+    def loads(self, bike: Motorcycle, t: float, q, qd) -> LoadSet:
+        """All applied loads at time t for the stored state (x relative to x_ref)."""
+        return applied_loads(bike, q, qd, self.controls(t, q[3], qd[3]), self.g_star(t),
+                             road=self.road, x_offset=self.x_ref(t))
 
     def controls(self, t: float, xi2: float, u: float) -> Controls:
         if self.controller is None:
@@ -270,8 +279,7 @@ class _Inputs:
 def _rhs(model: Model, inp: _Inputs):
     def f(t, y):
         q, qd = y[:10], y[10:]
-        ls = applied_loads(model.bike, q, qd, inp.controls(t, q[3], qd[3]), inp.g_star(t))
-        qdd, _ = model.accelerations(q, qd, ls)
+        qdd, _ = model.accelerations(q, qd, inp.loads(model.bike, t, q, qd))
         dq = qd.copy()
         dq[IX] -= inp.u_ref(t)
         return np.concatenate([dq, qdd])
@@ -289,26 +297,27 @@ def integrate(model: Model, q0, qd0, t_eval, inp: _Inputs, *, method: str = "RK4
 
 
 def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
-                  controls: Controls = NO_CONTROLS, dt_out: float = 0.01, **kw):
-    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s.
+                  controls: Controls = NO_CONTROLS, dt_out: float = 0.01, road=None, **kw):
+    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s,
+    on flat ground or over ``road`` (see :func:`forces.applied_loads`).
 
     Returns (t, q, qd) arrays, shapes (n,), (n, 10), (n, 10); keywords go to :func:`integrate`.
     """
     model = Model.build(bike, **({"baumgarte": kw.pop("baumgarte")} if "baumgarte" in kw else {}))
     t = np.linspace(0.0, t_end, int(round(t_end / dt_out)) + 1)
     sol = integrate(model, np.asarray(q0, float), np.asarray(qd0, float), t,
-                    _Inputs(None, None, g_star, controls, 0.0), **kw)
+                    _Inputs(None, None, g_star, controls, 0.0, road), **kw)
     return sol.t, sol.y[:10].T, sol.y[10:].T
 
 
 def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
                          variant: str = "reference", v_at: str = "com", rtol: float = 1e-7,
-                         atol: float = 1e-9, method: str = "RK45") -> InplaneResult:
+                         atol: float = 1e-9, method: str = "RK45", road=None) -> InplaneResult:
     """Follow a manoeuvre's speed with the PD controller under its apparent gravity.
 
     ``bike`` carries any variant already (``variant`` is only recorded); ``v_at``: see
     :meth:`Drive.from_manoeuvre`. Starts from the trimmed state at the manoeuvre's initial
-    speed. Output every ``dt_out`` s.
+    speed (on flat ground: put a ``road`` feature after the start). Output every ``dt_out`` s.
     """
     wall = time.perf_counter()
     model = Model.build(bike)
@@ -316,7 +325,7 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     ctrl = SpeedController.for_bike(bike)
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
     q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0)
-    inp = _Inputs(drive, ctrl, 0.0, NO_CONTROLS, float(q0[3]))
+    inp = _Inputs(drive, ctrl, 0.0, NO_CONTROLS, float(q0[3]), road)
     n = max(int(round((drive.t1 - drive.t0) / dt_out)), 1)
     t = np.linspace(drive.t0, drive.t1, n + 1)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol)
@@ -333,8 +342,7 @@ def _collect(model: Model, inp: _Inputs, t, q, qd) -> InplaneResult:
     """Outputs of a run at the times t from states (x stored as x - x_ref)."""
     rows = []
     for k, tk in enumerate(t):
-        c = inp.controls(tk, q[k, 3], qd[k, 3])
-        ls = applied_loads(model.bike, q[k], qd[k], c, inp.g_star(tk))
+        ls = inp.loads(model.bike, tk, q[k], qd[k])
         kin = ls.kin
         rows.append((kin.stroke_f, kin.stroke_r, kin.arm_angle, kin.pitch, ls.Nf, ls.Nr, ls.Sf,
                      ls.Sr, ls.Tc, ls.tau_f, ls.tau_r, qd[k, 3], inp.u_ref(tk), inp.g_star(tk),
