@@ -46,7 +46,7 @@ from exudyn import itemInterface as ei
 from moto_exu.inplane import forces
 from moto_exu.inplane.drive import Drive, SpeedController
 from moto_exu.inplane.forces import Controls, LoadSet
-from moto_exu.inplane.handwritten import Model, constraints, trim
+from moto_exu.inplane.handwritten import Model, configuration, constraints, trim
 from moto_exu.inplane.result import InplaneResult
 from moto_exu.params import Motorcycle
 
@@ -504,6 +504,88 @@ class StepUpdater:
 
 OUTPUTS = ("t", "s", "stroke_f", "stroke_r", "arm_angle", "pitch", "Nf", "Nr", "Sf", "Sr", "Tc",
            "MFf", "MFr", "u", "u_target", "g_star", "constraint_error")
+
+
+
+
+# ---------------------------------------------------------------- checks at one state
+
+def shared_body_forces(bike: Motorcycle, ls: LoadSet, pos) -> np.ndarray:
+    """Generalised forces (12,) on the Exudyn node coordinates from the shared loads ``ls``
+    (force and moment about each body's CoM at node positions ``pos``), gravity included."""
+    Q = np.zeros(12)
+    for ld in ls.loads:
+        k = BODIES.index(ld.body)
+        Q[3 * k:3 * k + 3] += body_wrench(ld, (pos[3 * k], pos[3 * k + 1]))
+    return Q
+
+
+def exudyn_body_forces(m: ExudynModel, q, qd, inputs: Inputs, t: float = 0.0,
+                       q_eval=None, qd_eval=None) -> np.ndarray:
+    """Exudyn's applied generalised forces (ODE2 right-hand side without constraint
+    reactions, 12,) at the natural state (q_eval, qd_eval) after the per-step update at
+    (q, qd) and time t (s); q_eval defaults to q (the linearisation point itself)."""
+    upd = StepUpdater(m, inputs, 0.0, 1)
+    m.set_initial_state(q, qd)
+    upd.update(t, record=False)
+    sim = exu.SimulationSettings()
+    sim.staticSolver.verboseMode = 0
+    solver = exu.MainSolverStatic()
+    solver.InitializeSolver(m.mbs, sim)
+    m.set_initial_state(q if q_eval is None else q_eval, qd if qd_eval is None else qd_eval)
+    solver.ComputeODE2RHS(m.mbs)
+    rhs = np.array(solver.GetSystemResidual())[:12]
+    solver.FinalizeSolver(m.mbs, sim)
+    return rhs
+
+
+# ---------------------------------------------------------------- statics
+
+def _lock_rigid_motion(m: ExudynModel) -> None:
+    """Fix the rear axle's x and both wheels' spin (the three motions without stiffness at
+    rest) with coordinate constraints to the ground, for the static solver."""
+    mbs = m.mbs
+    ground = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    mg = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    for body, coord in ((1, 0), (1, 2), (4, 2)):
+        mc = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=m.nodes[body], coordinate=coord))
+        mbs.AddObject(ei.ObjectConnectorCoordinate(markerNumbers=[mg, mc]))
+    mbs.Assemble()
+
+
+def static_equilibrium_exudyn(bike: Motorcycle, g_star: float, *, sweeps: int = 8,
+                              tol: float = 1e-12) -> np.ndarray:
+    """Configuration q (natural coordinates) at rest under constant apparent gravity g_star
+    (m/s^2), by Exudyn's static solver.
+
+    The rear axle's x and the wheel spins are locked; both tyres are in contact. Nonlinear
+    suspension laws enter through their tangents, so the solve is repeated with the tangents
+    refreshed until the strokes change by less than ``tol`` (m).
+    """
+    ip = bike.inplane
+    m = build_model(bike)
+    _lock_rigid_motion(m)
+    q = configuration(bike, 0.0, bike.gross.R_r + ip.l12 * math.sin(ip.shock_alpha_ext), 0.0,
+                      ip.shock_alpha_ext - 0.25 * ip.shock_travel / ip.l12,
+                      ip.fork_z_ext + 0.25 * ip.fork_travel)
+    upd = StepUpdater(m, Inputs(g_const=g_star), 0.0, 1)
+    sim = exu.SimulationSettings()
+    sim.staticSolver.verboseMode = 0
+    sim.solution.file.write = False
+    last = None
+    for _ in range(sweeps):
+        m.set_initial_state(q, np.zeros(10))
+        ls = upd.update(0.0, record=False)
+        for name in ("tyre_r", "tyre_f"):
+            m.mbs.SetObjectParameter(m.items[name], "activeConnector", True)
+        if not m.mbs.SolveStatic(sim):
+            raise RuntimeError("Exudyn static solver failed")
+        q, _ = m.natural_state()
+        strokes = np.array([ls.kin.stroke_f, ls.kin.stroke_r])
+        if last is not None and np.max(np.abs(strokes - last)) < tol:
+            break
+        last = strokes
+    return q
 
 
 # ---------------------------------------------------------------- running

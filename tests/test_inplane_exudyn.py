@@ -1,0 +1,239 @@
+"""Exudyn in-plane engine checked against the shared force laws and the hand-written engine.
+
+The ladder (pydy style): degrees of freedom, coordinate maps, forces at sample states, static
+equilibrium, step responses, design-variant effects. Agreement tolerances (brief of issue 6):
+strokes 0.1 mm, pitch 1e-4 rad, tyre loads 1 % of each wheel's static load.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from moto_exu.inplane import exudyn_model as ex
+from moto_exu.inplane import forces as fo
+from moto_exu.inplane import handwritten as hw
+from moto_exu.inplane.drive import Phase, synthetic_manoeuvre
+from moto_exu.inplane.engines import simulate
+from moto_exu.inplane.parameters import variant
+from moto_exu.params import load_bike
+
+G = 9.81
+STROKE_TOL, PITCH_TOL, LOAD_TOL = 1e-4, 1e-4, 0.01  # m, rad, fraction of the static load
+BRAKE, THRUST = fo.Controls(0.0, 250.0, 40.0), fo.Controls(3000.0, 0.0, 0.0)
+
+
+@pytest.fixture(scope="module")
+def bike():
+    return load_bike("aprilia_250_1998")
+
+
+@pytest.fixture(scope="module")
+def static_loads(bike):
+    q = hw.static_equilibrium(bike, G)
+    ls = fo.applied_loads(bike, q, np.zeros(10), hw.NO_CONTROLS, G)
+    return ls.Nf, ls.Nr
+
+
+def _sample_state(bike, rng, speed=30.0):
+    """A constraint-consistent state with random strokes, pitch and rates."""
+    ip = bike.inplane
+    q = hw.configuration(bike, 0.2, 0.40 + rng.normal(0.0, 0.01), rng.normal(0.0, 0.02),
+                         ip.shock_alpha_ext - rng.uniform(-0.005, 0.13) / ip.l12,
+                         ip.fork_z_ext + rng.uniform(-0.005, 0.12))
+    qd = rng.normal(0.0, 0.3, 10)
+    qd[[0, 3, 7]] += speed
+    qd[2], qd[9] = -speed / bike.gross.R_r * (1 + rng.normal(0, 0.05)), \
+        -speed / bike.gross.R_f * (1 + rng.normal(0, 0.05))
+    J = hw.constraint_jacobian(bike, q)
+    return q, qd - J.T @ np.linalg.solve(J @ J.T, J @ qd)
+
+
+def _outputs(bike, q, qd, controls, g_star):
+    """(stroke_f, stroke_r, pitch, Nf, Nr) along a run, through the shared laws."""
+    rows = []
+    for a, b in zip(q, qd, strict=True):
+        ls = fo.applied_loads(bike, a, b, controls, g_star)
+        rows.append((ls.kin.stroke_f, ls.kin.stroke_r, ls.kin.pitch, ls.Nf, ls.Nr))
+    return np.array(rows)
+
+
+def _step_differences(bike, controls, g_run=G, speed=30.0, t_end=1.0):
+    """Worst |exudyn - handwritten| of (stroke_f, stroke_r, pitch, Nf, Nr) after a step in the
+    controls or in g* at t = 0 from the coasting trim at ``speed`` under g = G."""
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), G, speed)
+    th, qh, qdh = hw.simulate_free(bike, q0, qd0, t_end, g_star=g_run, controls=controls)
+    te, qe, qde = ex.simulate_free_exudyn(bike, q0, qd0, t_end, g_star=g_run, controls=controls)
+    assert np.allclose(te, th)
+    oh, oe = _outputs(bike, qh, qdh, controls, g_run), _outputs(bike, qe, qde, controls, g_run)
+    return np.max(np.abs(oe - oh), axis=0), oh
+
+
+def _assert_agree(diff, static_loads):
+    Nf0, Nr0 = static_loads
+    assert diff[0] < STROKE_TOL and diff[1] < STROKE_TOL, diff
+    assert diff[2] < PITCH_TOL, diff
+    assert diff[3] < LOAD_TOL * Nf0 and diff[4] < LOAD_TOL * Nr0, diff
+
+
+# ---------------------------------------------------------------- structure
+
+def test_degrees_of_freedom_is_seven(bike):
+    assert ex.degrees_of_freedom(ex.build_model(bike)) == 7
+
+
+def test_coordinate_maps_round_trip(bike):
+    rng = np.random.default_rng(0)
+    m = ex.build_model(bike)
+    for _ in range(5):
+        q, qd = _sample_state(bike, rng)
+        pos, vel = ex.body_coordinates(bike, q, qd, m.arm_ref)
+        q2, qd2 = ex.natural_coordinates(bike, pos, vel)
+        assert np.allclose(q2, q, atol=1e-13) and np.allclose(qd2, qd, atol=1e-11)
+
+
+def test_reference_configuration_has_zero_strokes(bike):
+    q = ex.reference_configuration(bike)
+    kin = fo.kinematics(bike, q, np.zeros(10))
+    assert abs(kin.stroke_f) < 1e-14 and abs(kin.stroke_r) < 1e-14
+    assert np.max(np.abs(hw.constraints(bike, q))) < 1e-14
+
+
+# ---------------------------------------------------------------- forces at sample states
+
+@pytest.mark.parametrize("name", ["reference", "anti-dive", "progressive", "pinion-down"])
+def test_forces_at_sample_states_equal_the_shared_law(bike, name):
+    """Exudyn's applied generalised forces equal the shared loads, stops and lift-off
+    included, at random states, controls and g* (12 node coordinates)."""
+    b = variant(bike, name)
+    rng = np.random.default_rng(1)
+    m = ex.build_model(b)
+    for _ in range(6):
+        q, qd = _sample_state(b, rng)
+        c = fo.Controls(rng.uniform(0, 2500), rng.uniform(0, 300), rng.uniform(0, 80))
+        g = rng.uniform(8.0, 14.0)
+        rhs = ex.exudyn_body_forces(m, q, qd, ex.Inputs(g_const=g, controls_const=c))
+        pos, _ = ex.body_coordinates(b, q, qd, m.arm_ref)
+        ref = ex.shared_body_forces(b, fo.applied_loads(b, q, qd, c, g), pos)
+        assert np.max(np.abs(rhs - ref)) < 1e-8 * max(1.0, np.max(np.abs(ref)))
+
+
+def test_linearised_loads_follow_the_law_within_a_step(bike):
+    """Away from the linearisation point Exudyn's tyre forces (wheel x and spin rows) follow
+    the shared law to second order: a ten times smaller change in wheel heights, spins and
+    vertical speeds leaves a hundred times smaller error, well below the change itself."""
+    b = variant(bike, "progressive")
+    rng = np.random.default_rng(2)
+    m = ex.build_model(b)
+    c = fo.Controls(0.0, 150.0, 30.0)
+    wheels = [0, 2, 9, 11]  # x and spin of both wheels: the linearised tyre element
+    for _ in range(3):
+        q, qd = _sample_state(b, rng)
+        q[1], q[8] = b.gross.R_r - 0.004, b.gross.R_f - 0.004  # both tyres loaded
+        q, qd = _reproject(b, q, qd)
+        errs = []
+        for eps in (1.0, 0.1):
+            q1, qd1 = q.copy(), qd.copy()
+            q1[[1, 8]] -= 2e-4 * eps
+            qd1[[2, 9]] *= 1.0 + 0.002 * eps
+            qd1[[1, 8]] += 0.05 * eps
+            q1, qd1 = _reproject(b, q1, qd1)
+            rhs = ex.exudyn_body_forces(m, q, qd, ex.Inputs(g_const=G, controls_const=c), 0.0,
+                                        q1, qd1)
+            pos1, _ = ex.body_coordinates(b, q1, qd1, m.arm_ref)
+            pos0, _ = ex.body_coordinates(b, q, qd, m.arm_ref)
+            law1 = ex.shared_body_forces(b, fo.applied_loads(b, q1, qd1, c, G), pos1)
+            law0 = ex.shared_body_forces(b, fo.applied_loads(b, q, qd, c, G), pos0)
+            errs.append((np.abs(rhs - law1)[wheels], np.abs(law1 - law0)[wheels]))
+        (e1, d1), (e2, d2) = errs
+        assert np.all(e1 < 0.1 * d1), (e1, d1)
+        assert np.all(e2 < e1 / 30.0 + 1e-6), (e1, e2)
+
+
+def _reproject(bike, q, qd):
+    """Move q onto the constraints (pivot, axle, fork) keeping strokes, and project qd."""
+    kin = fo.kinematics(bike, q, qd)
+    ip = bike.inplane
+    q2 = hw.configuration(bike, q[3], q[4], kin.pitch, kin.alpha,
+                          kin.stroke_f + ip.fork_z_ext)
+    q2[2], q2[9] = q[2], q[9]
+    q2[[1, 4, 8]] += q[1] - q2[1]  # keep the rear axle height
+    J = hw.constraint_jacobian(bike, q2)
+    return q2, qd - J.T @ np.linalg.solve(J @ J.T, J @ qd)
+
+
+# ---------------------------------------------------------------- statics
+
+@pytest.mark.parametrize("name", ["reference", "progressive"])
+@pytest.mark.parametrize("g_star", [G, 14.0])
+def test_static_equilibrium_agrees_with_the_handwritten_engine(bike, name, g_star):
+    b = variant(bike, name)
+    qe, qh = ex.static_equilibrium_exudyn(b, g_star), hw.static_equilibrium(b, g_star)
+    le = fo.applied_loads(b, qe, np.zeros(10), hw.NO_CONTROLS, g_star)
+    lh = fo.applied_loads(b, qh, np.zeros(10), hw.NO_CONTROLS, g_star)
+    assert le.kin.stroke_f == pytest.approx(lh.kin.stroke_f, abs=1e-9)
+    assert le.kin.stroke_r == pytest.approx(lh.kin.stroke_r, abs=1e-9)
+    assert le.kin.pitch == pytest.approx(lh.kin.pitch, abs=1e-9)
+    assert le.Nf == pytest.approx(lh.Nf, abs=1e-6) and le.Nr == pytest.approx(lh.Nr, abs=1e-6)
+
+
+def test_static_sag_holds_in_time(bike):
+    """Released at rest from the static equilibrium, the Exudyn model stays there."""
+    q0 = hw.static_equilibrium(bike, G)
+    t, q, qd = ex.simulate_free_exudyn(bike, q0, np.zeros(10), 0.5, g_star=G)
+    o = _outputs(bike, q, qd, hw.NO_CONTROLS, G)
+    assert np.max(np.abs(o[:, :2] - o[0, :2])) < 1e-7 and np.max(np.abs(o[:, 2] - o[0, 2])) < 1e-7
+
+
+# ---------------------------------------------------------------- step responses
+
+@pytest.mark.parametrize("case", ["braking", "thrust", "g_step"])
+def test_step_response_agrees_with_the_handwritten_engine(bike, static_loads, case):
+    controls, g_run = {"braking": (BRAKE, G), "thrust": (THRUST, G),
+                       "g_step": (hw.NO_CONTROLS, 13.0)}[case]
+    diff, oh = _step_differences(bike, controls, g_run)
+    assert np.ptp(oh[:, 0]) > 0.005  # the step does move the fork
+    _assert_agree(diff, static_loads)
+
+
+def test_engines_dispatcher_agree_on_a_short_manoeuvre(bike, static_loads):
+    man = synthetic_manoeuvre(bike, u0=40.0, phases=(Phase(0.5, 0.0, 0.0), Phase(1.0, -7.0, 0.0),
+                                                     Phase(1.0, 2.5, 0.0)))
+    re_, rh = simulate(bike, man), simulate(bike, man, engine="handwritten")
+    assert re_.meta["engine"] == "exudyn" and rh.meta["engine"] == "handwritten"
+    assert set(re_.arrays) == set(rh.arrays) and np.allclose(re_.t, rh.t)
+    diff = [np.max(np.abs(re_.arrays[k] - rh.arrays[k]))
+            for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")]
+    _assert_agree(diff, static_loads)
+    with pytest.raises(ValueError, match="unknown in-plane engine"):
+        simulate(bike, man, engine="adams")
+
+
+# ---------------------------------------------------------------- design variants (Fig. 9)
+
+def _exudyn_step(bike, controls, t_end=1.5, speed=30.0):
+    """(max front stroke, min pitch, max pitch, min rear stroke) after a control step."""
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), G, speed)
+    _, q, qd = ex.simulate_free_exudyn(bike, q0, qd0, t_end, g_star=G, controls=controls)
+    o = _outputs(bike, q, qd, controls, G)
+    return o[:, 0].max(), o[:, 2].min(), o[:, 2].max(), o[:, 1].min(), o[-1, 1]
+
+
+def test_anti_dive_reduces_front_stroke_and_pitch_in_braking(bike):
+    ref, ad = _exudyn_step(bike, BRAKE), _exudyn_step(variant(bike, "anti-dive"), BRAKE)
+    assert ad[0] < ref[0] - 0.002  # less front stroke
+    assert abs(ad[1]) < abs(ref[1])  # less nose-down pitch
+
+
+def test_progressive_spring_reduces_pitch_in_braking(bike):
+    ref, pr = _exudyn_step(bike, BRAKE), _exudyn_step(variant(bike, "progressive"), BRAKE)
+    assert abs(pr[1]) < abs(ref[1])
+
+
+def test_pinion_change_acts_only_under_chain_pull(bike):
+    down = variant(bike, "pinion-down")
+    ref_b, dn_b = _exudyn_step(bike, BRAKE), _exudyn_step(down, BRAKE)
+    assert np.allclose(ref_b, dn_b, atol=1e-12)  # no chain pull: identical
+    ref_t, dn_t = _exudyn_step(bike, THRUST), _exudyn_step(down, THRUST)
+    assert not math.isclose(ref_t[4], dn_t[4], abs_tol=1e-3)  # rear stroke under thrust
+    assert dn_t[4] < ref_t[4]  # more rear extension with the pinion lowered
