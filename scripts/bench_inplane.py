@@ -17,18 +17,10 @@ import time
 
 import numpy as np
 
-from moto_exu.inplane.drive import STANDARD_PHASES, Phase, synthetic_manoeuvre
+from moto_exu.inplane.engines import validation_manoeuvre
 from moto_exu.inplane.exudyn_model import SolverOptions, simulate_exudyn
 from moto_exu.inplane.handwritten import simulate_handwritten
 from moto_exu.params import load_bike
-
-# the standard ~30 s synthetic manoeuvre plus 5 s of steady straight: 35 s
-BENCH_PHASES = STANDARD_PHASES + (Phase(5.0, 0.0, 0.0),)
-
-
-def bench_manoeuvre(bike):
-    """The 35 s benchmark manoeuvre: braking from 60 m/s, steady turn, acceleration."""
-    return synthetic_manoeuvre(bike, u0=60.0, phases=BENCH_PHASES)
 
 
 def timed(fn, runs: int):
@@ -56,7 +48,7 @@ def main() -> None:
     ap.add_argument("--dt", type=float, default=SolverOptions.dt, help="Exudyn time step, s")
     args = ap.parse_args()
     bike = load_bike("aprilia_250_1998")
-    man = bench_manoeuvre(bike)
+    man = validation_manoeuvre(bike)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")
     med_e, all_e, res_e = timed(lambda: simulate_exudyn(bike, man, dt=args.dt), args.runs)

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+from moto_exu.inplane.drive import STANDARD_PHASES, Phase, synthetic_manoeuvre
 from moto_exu.inplane.result import InplaneResult
 from moto_exu.params import Motorcycle
 
 ENGINES = ("exudyn", "handwritten")
+# the standard ~30 s synthetic manoeuvre plus 5 s of steady straight: 35 s
+VALIDATION_PHASES = STANDARD_PHASES + (Phase(5.0, 0.0, 0.0),)
+
+
+def validation_manoeuvre(bike: Motorcycle):
+    """The 35 s synthetic manoeuvre of the engine validation and benchmark: 3 s at 60 m/s,
+    braking at 8 m/s^2, a steady turn at up to 0.9 rad roll, acceleration out, a straight."""
+    return synthetic_manoeuvre(bike, u0=60.0, phases=VALIDATION_PHASES)
 
 
 def simulate(bike: Motorcycle, manoeuvre, *, engine: str = "exudyn",
