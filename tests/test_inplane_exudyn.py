@@ -196,6 +196,24 @@ def test_step_response_agrees_with_the_handwritten_engine(bike, static_loads, ca
     _assert_agree(diff, static_loads)
 
 
+@pytest.mark.parametrize(("length", "dt"), [(2.0, 1.25e-3), (0.5, 0.5e-3)])
+def test_bump_agrees_with_the_handwritten_engine(bike, static_loads, length, dt):
+    """A 20 mm cosine bump 5 m ahead at 20 m/s. The road's bandwidth sets the step: a 2 m bump
+    (10 Hz at 20 m/s) needs dt = 1.25 ms, a 0.5 m one (40 Hz) 0.5 ms, to meet the tolerances."""
+    road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), G, 20.0)
+    opt = ex.SolverOptions(dt=dt, dt_out=2.5e-3)
+    th, qh, qdh = hw.simulate_free(bike, q0, qd0, 0.8, g_star=G, road=road, dt_out=2.5e-3)
+    te, qe, qde = ex.simulate_free_exudyn(bike, q0, qd0, 0.8, g_star=G, road=road, opt=opt)
+    assert np.allclose(te, th)
+    out = [np.array([(ls.kin.stroke_f, ls.kin.stroke_r, ls.kin.pitch, ls.Nf, ls.Nr)
+                     for ls in (fo.applied_loads(bike, a, b, hw.NO_CONTROLS, G, road=road)
+                                for a, b in zip(q, qd, strict=True))])
+           for q, qd in ((qh, qdh), (qe, qde))]
+    assert np.ptp(out[0][:, 4]) > 1000.0  # the bump does load the rear tyre
+    _assert_agree(np.max(np.abs(out[1] - out[0]), axis=0), static_loads)
+
+
 def test_engines_dispatcher_agree_on_a_short_manoeuvre(bike, static_loads):
     man = synthetic_manoeuvre(bike, u0=40.0, phases=(Phase(0.5, 0.0, 0.0), Phase(1.0, -7.0, 0.0),
                                                      Phase(1.0, 2.5, 0.0)))

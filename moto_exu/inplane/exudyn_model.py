@@ -56,7 +56,7 @@ EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the 
 FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
 FD_RATE = 1e-6  # m/s or rad/s, step of the numerical derivatives of tyre and brake laws
 FD_HEIGHT = 1e-7  # m, step of the tyre laws' derivative in the wheel height
-TYRE_STEPS = np.array([FD_HEIGHT, FD_RATE, FD_RATE, FD_RATE])  # y, vx, vy, omega
+TYRE_STEPS = np.array([FD_HEIGHT, FD_HEIGHT, FD_RATE, FD_RATE, FD_RATE])  # x y vx vy w
 TYRE_DIAG = np.diag(TYRE_STEPS)
 
 
@@ -275,7 +275,8 @@ class Inputs:
 
     With a ``drive`` and a ``controller`` the controls come from the PD speed controller on the
     pivot's forward travel (x2 - x2_0) and speed (like the hand-written engine); otherwise
-    g_const (m/s^2) and controls_const apply throughout.
+    g_const (m/s^2) and controls_const apply throughout. ``road`` as in
+    :func:`forces.applied_loads` (the Exudyn model keeps absolute x, so no offset).
     """
 
     drive: Drive | None = None
@@ -283,6 +284,7 @@ class Inputs:
     g_const: float = 0.0
     controls_const: Controls = NO_CONTROLS
     x2_0: float = 0.0
+    road: object = None  # None (flat ground) or an object with height(x), slope(x) (m, 1)
 
     def g_star(self, t: float) -> float:
         """Apparent gravity at time t (s), m/s^2."""
@@ -317,34 +319,47 @@ def _is_linear(stroke: float, travel: float, prog: float) -> bool:
 
 @dataclass(frozen=True)
 class _TyreConstants:
-    """Per-wheel constants of the tyre laws, repeated for the four perturbed evaluations of
+    """Per-wheel constants of the tyre laws, repeated for the five perturbed evaluations of
     each wheel (rear first)."""
 
     R: np.ndarray
     k: np.ndarray
     c: np.ndarray
     R_wheel: np.ndarray  # (2,) rolling radii, m
+    c_wheel: np.ndarray  # (2,) radial damping, N s/m
 
     @classmethod
     def of(cls, bike: Motorcycle) -> _TyreConstants:
         ip, gp = bike.inplane, bike.gross
-        return cls(np.repeat([gp.R_r, gp.R_f], 4), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 4),
-                   np.repeat([ip.tyre_c_r, ip.tyre_c_f], 4), np.array([gp.R_r, gp.R_f]))
+        return cls(np.repeat([gp.R_r, gp.R_f], 5), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 5),
+                   np.repeat([ip.tyre_c_r, ip.tyre_c_f], 5), np.array([gp.R_r, gp.R_f]),
+                   np.array([ip.tyre_c_r, ip.tyre_c_f]))
 
 
-def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos,
-                    vel) -> np.ndarray:
+def _ground(road, x: float) -> tuple[float, float]:
+    """Road height (m) and slope (1) at x; flat ground without a road."""
+    return (0.0, 0.0) if road is None else (road.height(x), road.slope(x))
+
+
+def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos, vel,
+                    road) -> np.ndarray:
     """Derivatives of the shared tyre laws' longitudinal force S (N) and rolling couple M
-    (N m) of both wheels in (y, vx, vy, omega), by one-sided differences from ``base``
-    ((2, 2): S and M of rear and front at the current state). Returns (2, 2, 4)."""
+    (N m) of both wheels in (x, y, vx, vy, omega), by one-sided differences from ``base``
+    ((2, 2): S and M of rear and front at the current state). Returns (2, 2, 5)."""
     ip, gp = bike.inplane, bike.gross
-    state = np.array([[pos[1], vel[0], vel[1], vel[2]], [pos[10], vel[9], vel[10], vel[11]]])
-    X = (state[:, None, :] + TYRE_DIAG).reshape(8, 4)
-    N = forces.tyre_normal_force(tc.R - X[:, 0], -X[:, 2], tc.k, tc.c)
-    kappa = forces.longitudinal_slip(X[:, 1], X[:, 3], tc.R, ip.v_reg)
+    state = np.array([[pos[0], pos[1], vel[0], vel[1], vel[2]],
+                      [pos[9], pos[10], vel[9], vel[10], vel[11]]])
+    X = (state[:, None, :] + TYRE_DIAG).reshape(10, 5)
+    h = np.zeros(10)
+    dh = np.zeros(10)
+    if road is not None:
+        for i in range(10):
+            h[i], dh[i] = _ground(road, X[i, 0])
+    N = forces.tyre_normal_force(tc.R - X[:, 1] + h, dh * X[:, 2] - X[:, 3], tc.k, tc.c)
+    kappa = forces.longitudinal_slip(X[:, 2], X[:, 4], tc.R, ip.v_reg)
     S = forces.longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E)
-    M = forces.rolling_resistance_torque(N, X[:, 3], tc.R, gp.f_roll, ip.v_reg)
-    SM = np.array([S.reshape(2, 4), M.reshape(2, 4)]).transpose(1, 0, 2)
+    M = forces.rolling_resistance_torque(N, X[:, 4], tc.R, gp.f_roll, ip.v_reg)
+    SM = np.array([S.reshape(2, 5), M.reshape(2, 5)]).transpose(1, 0, 2)
     return (SM - base[:, :, None]) / TYRE_STEPS
 
 
@@ -383,19 +398,19 @@ class StepUpdater:
             if self.count % self.every == 0:
                 self.record(t, q, qd)
             self.count += 1
-        a2 = self._pivot_acceleration(pos, vel)
+        acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
+        a2 = self._pivot_acceleration(pos, vel, acc)
         c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt)
-        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt))
+        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt), road=self.inp.road)
         self._gravity(self.inp.g_star(t + dt))
         self._explicit(ls, pos)
         self._suspensions(ls)
         self._brakes(c, vel)
-        self._tyres(ls, pos, vel)
+        self._tyres(ls, pos, vel, acc)
         return ls
 
-    def _pivot_acceleration(self, pos, vel) -> float:
+    def _pivot_acceleration(self, pos, vel, acc) -> float:
         """Forward acceleration of the pivot P2, m/s^2, from the frame node's accelerations."""
-        acc = self.m.mbs.systemData.GetODE2Coordinates_tt()
         ox, oy = _frame_offset(self.m.bike, math.cos(pos[5]), math.sin(pos[5]))
         return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
 
@@ -463,27 +478,36 @@ class StepUpdater:
             self._set((name, "v"), "obj", item, "velocityOffset", float(w_rel) if d else 0.0)
             self._set((name, "t"), "obj", item, "torque", -float(tau[0]))
 
-    def _tyres(self, ls: LoadSet, pos, vel) -> None:
-        m, tc = self.m, self.tyre
+    def _tyres(self, ls: LoadSet, pos, vel, acc) -> None:
+        m, tc, road, dt = self.m, self.tyre, self.inp.road, self.dt
         Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
         base = np.array([[ls.Sr, Mr], [ls.Sf, Mf]])
-        dSM = _tyre_jacobians(m.bike, tc, base, pos, vel)
-        # generalised force on each wheel's (x, y, theta): (S, 0, R S + M); derivatives of
-        # its rows x and theta in (y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
+        dSM = _tyre_jacobians(m.bike, tc, base, pos, vel, road)
+        # generalised force on each wheel's (x, y, theta): (S, 0, R S + M), derivatives of
+        # its rows x and theta in (x, y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
         K, D, f = self.K, self.D, self.f
         disp = pos - m.ref_pos
-        for j, k in ((0, 0), (1, 9)):
+        for j, (k, name) in enumerate(((0, "tyre_r"), (9, "tyre_f"))):
             R, S0, M0 = tc.R_wheel[j], base[j, 0], base[j, 1]
             dS = dSM[j, 0]
             dT = R * dS + dSM[j, 1]
             i = 3 * j
-            K[i, i + 1], K[i + 2, i + 1] = -dS[0], -dT[0]
-            D[i, i:i + 3], D[i + 2, i:i + 3] = -dS[1:], -dT[1:]
-            y, vx, vy, w = disp[k + 1], vel[k], vel[k + 1], vel[k + 2]
-            f[i] = S0 - dS[0] * y - dS[1] * vx - dS[2] * vy - dS[3] * w
-            f[i + 2] = R * S0 + M0 - dT[0] * y - dT[1] * vx - dT[2] * vy - dT[3] * w
-        for name, N in (("tyre_r", ls.Nr), ("tyre_f", ls.Nf)):
-            self._set((name, "on"), "obj", m.items[name], "activeConnector", bool(N > 0.0))
+            K[i, i:i + 2], K[i + 2, i:i + 2] = -dS[:2], -dT[:2]
+            D[i, i:i + 3], D[i + 2, i:i + 3] = -dS[2:], -dT[2:]
+            z = np.array([disp[k], disp[k + 1], vel[k], vel[k + 1], vel[k + 2]])
+            f[i] = S0 - dS @ z
+            f[i + 2] = R * S0 + M0 - dT @ z
+            # radial connector: on while the shared law, at the state extrapolated to the
+            # step's end, gives a load; over a road its offset follows the road there
+            vx, vy = vel[k] + acc[k] * dt, vel[k + 1] + acc[k + 1] * dt
+            h, dh = _ground(road, pos[k] + (vel[k] + 0.5 * acc[k] * dt) * dt)
+            y = pos[k + 1] + (vel[k + 1] + 0.5 * acc[k + 1] * dt) * dt
+            kt = m.bike.inplane.tyre_k_f if j else m.bike.inplane.tyre_k_r
+            on = bool(forces.tyre_normal_force(R - y + h, dh * vx - vy, kt, tc.c_wheel[j]) > 0)
+            self._set((name, "on"), "obj", m.items[name], "activeConnector", on)
+            if road is not None:
+                self._set((name, "off"), "obj", m.items[name], "offset", [0.0, R + h, 0.0])
+                f[i + 1] = tc.c_wheel[j] * dh * vx if on else 0.0
         item = m.items["tyre_slip"]
         m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)
@@ -493,7 +517,7 @@ class StepUpdater:
         """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
         inp = self.inp
         ls = forces.applied_loads(self.m.bike, q, qd, inp.controls(t, q[3], qd[3]),
-                                  inp.g_star(t))
+                                  inp.g_star(t), road=inp.road)
         kin = ls.kin
         self.states.append((np.array(q), np.array(qd)))
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
@@ -641,28 +665,30 @@ def _result(upd: StepUpdater, meta: dict) -> InplaneResult:
 
 
 def simulate_free_exudyn(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
-                         controls: Controls = NO_CONTROLS,
+                         controls: Controls = NO_CONTROLS, road=None,
                          opt: SolverOptions = SolverOptions()):
-    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s.
+    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s, on
+    flat ground or over ``road`` (see :func:`forces.applied_loads`).
 
     Same contract as :func:`moto_exu.inplane.handwritten.simulate_free`: returns (t, q, qd)
     arrays of shapes (n,), (n, 10), (n, 10) every ``opt.dt_out``.
     """
-    upd = run(build_model(bike), q0, qd0, Inputs(g_const=g_star, controls_const=controls),
-              0.0, t_end, opt)
+    upd = run(build_model(bike), q0, qd0,
+              Inputs(g_const=g_star, controls_const=controls, road=road), 0.0, t_end, opt)
     t = np.array([r[0] for r in upd.rows])
     return t, np.array([s[0] for s in upd.states]), np.array([s[1] for s in upd.states])
 
 
 def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt,
-                    variant: str | None = None, v_at: str = "com",
+                    variant: str | None = None, v_at: str = "com", road=None,
                     opt: SolverOptions | None = None) -> InplaneResult:
     """Follow a manoeuvre's speed with the PD controller under its apparent gravity (Exudyn).
 
     Same inputs, initial state (the hand-written engine's trim at the initial speed) and
     output columns as :func:`moto_exu.inplane.handwritten.simulate_handwritten`. ``variant``:
     a Fig. 9 design variant applied to ``bike`` (None: use ``bike`` as given); dt: time step,
-    s (ignored if ``opt`` is given).
+    s (ignored if ``opt`` is given); road: None (flat) or a road profile as in
+    :func:`forces.applied_loads`, at absolute x (the run starts with the rear axle near 0).
     """
     from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
 
@@ -674,7 +700,7 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
     ctrl = SpeedController.for_bike(bike)
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
     q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0)
-    inputs = Inputs(drive, ctrl, x2_0=float(q0[3]))
+    inputs = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
     upd = run(build_model(bike), q0, qd0, inputs, drive.t0, drive.t1, opt)
     meta = {"engine": "exudyn", "variant": variant or "reference", "dt": opt.dt,
             "spectral_radius": opt.spectral_radius, "newton_rtol": opt.newton_rtol,
