@@ -85,20 +85,25 @@ class GrossMotion:
         n_tot = m * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2
         rolling = P["f_roll"] * n_tot
         Sx = Sf + Sr - rolling  # net longitudinal ground force, N
-        # Linear system A @ [u', v', r', phi''] = rhs (Newton x, y; roll; yaw), docs/model.md.
-        A = ca.SX.zeros(4, 4)
-        rhs = ca.SX.zeros(4)
-        A[0, 0], A[0, 2] = m, -m * e * s
-        rhs[0] = Sx - drag + m * v * r + 2 * m * e * c * r * om
-        A[1, 1], A[1, 3] = m, m * e * c
-        rhs[1] = Ff + Fr - m * u * r + m * e * s * r**2 + m * e * s * om**2
-        A[2, 2], A[2, 3] = -Ixz * c, Ix
-        rhs[2] = e * s * n_tot - H * (Ff + Fr) - (Iz - Iy) * s * c * r**2 - Ie * c * u * r
-        A[3, 0], A[3, 2], A[3, 3] = -Ie * s, Iy * s**2 + Iz * c**2, -Ixz * c
-        rhs[3] = (a * Ff - b * Fr + e * s * Sx - 2 * (Iy - Iz) * s * c * r * om
-                  - Ixz * s * om**2 + Ie * c * u * om)
-        acc = ca.solve(A, rhs)
-        du, dv, dr, dom = acc[0], acc[1], acc[2], acc[3]
+        # Newton x, y; roll; yaw (docs/model.md), linear in [u', v', r', phi'']:
+        #   m u' - m e s r'                    = R0
+        #   m v' + m e c phi''                 = R1
+        #   -Ixz c r' + Ix phi''               = R2
+        #   -Ie s u' + Ipsi r' - Ixz c phi''   = R3,   Ipsi = Iy s^2 + Iz c^2
+        R0 = Sx - drag + m * v * r + 2 * m * e * c * r * om
+        R1 = Ff + Fr - m * u * r + m * e * s * r**2 + m * e * s * om**2
+        R2 = e * s * n_tot - H * (Ff + Fr) - (Iz - Iy) * s * c * r**2 - Ie * c * u * r
+        R3 = (a * Ff - b * Fr + e * s * Sx - 2 * (Iy - Iz) * s * c * r * om
+              - Ixz * s * om**2 + Ie * c * u * om)
+        # eliminate u' (row 1) and v' (row 2); Cramer on the remaining 2x2 in (r', phi'')
+        k11 = Iy * s**2 + Iz * c**2 - Ie * e * s**2
+        k12 = -Ixz * c
+        q1 = R3 + Ie * s * R0 / m
+        det = k11 * Ix - k12 * k12
+        dr = (q1 * Ix - k12 * R2) / det
+        dom = (k11 * R2 - k12 * q1) / det
+        du = (R0 + m * e * s * dr) / m
+        dv = (R1 - m * e * c * dom) / m
         nf, nr = self.loads(u, phi, Sx)
         lam_r = (b * r - v) / u
         dFr = u / P["sigma_r"] * ((P["C1_r"] * lam_r + P["C2_r"] * phi) * nr - Fr)

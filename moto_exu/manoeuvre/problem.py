@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 
 import casadi as ca
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from moto_exu.manoeuvre import curvilinear as cv
 from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, GrossMotion, Scales
@@ -37,6 +38,7 @@ class ManoeuvreSettings:
     n0: float = 0.0  # m, initial lateral offset (ISO: > 0 left), open mode
     rate_weight: float = 1e-4  # weight of the control-rate penalty (s per unit scaled rate^2 s)
     u_min: float = 3.0  # m/s, lower speed bound (keeps ds/dt > 0)
+    min_load: float = 0.05  # fraction of the weight each tyre keeps (>= 0; see docs/model.md)
 
     def __post_init__(self) -> None:
         if self.mode not in ("open", "lap"):
@@ -57,11 +59,21 @@ def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:
 
 
 def track_data(track, margin: float):
-    """Track data at arc lengths s, in vehicle signs: rows kappa_sae, right and left room (m)."""
+    """Track data at arc lengths s, in vehicle signs: rows kappa_sae, right and left room (m).
+
+    Curvature and widths are interpolated by C2 cubic splines through the track's nodes
+    (periodic on closed tracks): a piecewise-linear curvature would be only C0 and would cap
+    the collocation's convergence at second order in the mesh step.
+    """
+    sn = np.asarray(track.s_nodes, float)
+    bc = "periodic" if track.closed else "not-a-knot"
+    rows = [-track.curvature(sn), track.width_right(sn) - margin, track.width_left(sn) - margin]
+    if track.closed:
+        rows = [np.append(r[:-1], r[0]) if np.isclose(sn[-1], track.length) else r for r in rows]
+    spline = CubicSpline(sn, np.vstack(rows), axis=1, bc_type=bc)
+
     def data(s):
-        s = np.asarray(s, float)
-        return np.vstack([-track.curvature(s), track.width_right(s) - margin,
-                          track.width_left(s) - margin])
+        return spline(np.asarray(s, float))
     return data
 
 
@@ -97,7 +109,8 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
         X["phi"] / P["phi_max"],
     )
     inf = np.inf
-    path_lb = np.array([-inf, -inf, 0, 0, -inf, -inf, -inf, -inf, -1.0])
+    nmin = settings.min_load
+    path_lb = np.array([-inf, -inf, nmin, nmin, -inf, -inf, -inf, -inf, -1.0])
     path_ub = np.array([0, 0, inf, inf, 1.0, 1.0, 0, 0, 1.0])
     x_lb = np.full(len(OCP_STATES), -inf)
     x_ub = np.full(len(OCP_STATES), inf)

@@ -103,10 +103,7 @@ class ManoeuvreProblem:
              "Sf": np.minimum(q.Sf, 0.0), "Sr": q.Sr, "n": np.zeros_like(s),
              "alpha": np.zeros_like(s), "t": q.t}
         Xm = np.vstack([X[k] for k in OCP_STATES])
-        d = self.tr.degree
-        mid = s[1::d][: self.tr.N]
-        u_mid = np.interp(mid, s, u)
-        U = np.vstack([np.interp(mid, s, np.gradient(X[k], s)) * u_mid for k in ("Ff", "Sf", "Sr")])
+        U = np.vstack([np.gradient(X[k], s)[1:] * u[1:] for k in ("Ff", "Sf", "Sr")])
         return self.tr.pack(Xm, U)
 
     def solve(self, bike: Motorcycle, warm: WarmStart | ManoeuvreResult | None = None
@@ -147,8 +144,7 @@ class ManoeuvreProblem:
         """Decision vector interpolated from a previous result (any mesh)."""
         s = self.tr.s_cols
         X = np.vstack([np.interp(s, res.s, getattr(res, k)) for k in OCP_STATES])
-        mid = s[1::self.tr.degree][: self.tr.N]
-        U = np.vstack([np.interp(mid, res.s, getattr(res, k)) for k in ("jFf", "jSf", "jSr")])
+        U = np.vstack([np.interp(s[1:], res.s, getattr(res, k)) for k in ("jFf", "jSf", "jSr")])
         return self.tr.pack(X, U)
 
     def to_result(self, w: np.ndarray, p: np.ndarray, bike: Motorcycle, meta: dict
@@ -158,7 +154,7 @@ class ManoeuvreProblem:
 
         X, U = self.tr.unpack(w)
         s = self.tr.s_cols
-        Uc = U[:, np.clip((np.arange(len(s)) - 1) // self.tr.degree, 0, self.tr.N - 1)]
+        Uc = np.hstack([U[:, :1], U])  # the start point takes the first point's controls
         model = GrossMotion()
         nm = len(model.output_names)
         Y = np.array(model.outputs.map(len(s))(X[:9], Uc, np.tile(p[: len(PARAMS)][:, None],

@@ -5,7 +5,8 @@ Knows states, controls, dynamics and constraints as CasADi functions; knows noth
 Method: Legendre-Gauss-Radau collocation of degree ``d`` (default 3) on a mesh of intervals in
 the independent variable s; states are polynomials through the interval start and the ``d``
 Radau points (the last coincides with the interval end, so continuity is by construction);
-controls are constant per interval. Radau collocation is stiffly accurate (L-stable), suits the
+controls take their own value at each Radau point (a polynomial of degree d-1 per interval;
+constant controls would cap lap-time convergence at second order). Radau collocation is stiffly accurate (L-stable), suits the
 fast tyre-relaxation modes (sigma/u of a few ms), and has order 2d-1 at the mesh points, which
 is what lets lap time converge to well under a millisecond on a few-metre mesh.
 
@@ -91,27 +92,27 @@ class Transcription:
 
     # -- variable layout: w = [vec(Xs) (nx x n_cols, column-major); vec(Cs) (nc x N)] --------
     def pack(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
-        """Scaled decision vector from physical states (nx, n_cols) and controls (nc, N)."""
+        """Scaled decision vector from physical states (nx, n_cols) and controls (nc, N d)."""
         xs = X / self.ocp.x_scale[:, None]
         cs = U / self.ocp.c_scale[:, None]
         return np.concatenate([xs.ravel(order="F"), cs.ravel(order="F")])
 
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Physical states (nx, n_cols) and controls (nc, N) from a decision vector."""
+        """Physical states (nx, n_cols) and controls (nc, N d) from a decision vector."""
         w = np.asarray(w).ravel()
         nX = self.nx * self.n_cols
         X = w[:nX].reshape((self.nx, self.n_cols), order="F") * self.ocp.x_scale[:, None]
-        U = w[nX:].reshape((self.nc, self.N), order="F") * self.ocp.c_scale[:, None]
+        U = w[nX:].reshape((self.nc, self.N * self.degree), order="F") * self.ocp.c_scale[:, None]
         return X, U
 
     def _build(self) -> None:
         o, d, N = self.ocp, self.degree, self.N
         Ws = ca.SX.sym("wx", self.nx, self.n_cols)
-        Wc = ca.SX.sym("wc", self.nc, N)
+        Wc = ca.SX.sym("wc", self.nc, N * d)
         p = ca.SX.sym("p", o.n_p)
         xs = ca.DM(o.x_scale)
         X = Ws * ca.repmat(xs, 1, self.n_cols)
-        U = Wc * ca.repmat(ca.DM(o.c_scale), 1, N)
+        U = Wc * ca.repmat(ca.DM(o.c_scale), 1, N * d)
         Xr = [X[:, r::d][:, :N] if r < d else X[:, d::d] for r in range(d + 1)]
         data_cols = o.data(self.s_cols)
         h = ca.DM(self.h).T
@@ -121,11 +122,12 @@ class Transcription:
         residuals, cost, path = [], 0, [o.path(X[:, 0], U[:, 0], p, ca.DM(data_cols[:, 0]))]
         for j in range(1, d + 1):
             Dj = ca.DM(data_cols[:, j::d][:, :N])
+            Uj = U[:, j - 1::d]
             xdot = sum(self.C[r, j] * Xr[r] for r in range(d + 1))
-            f = fmap(Xr[j], U, ca.repmat(p, 1, N), Dj)
+            f = fmap(Xr[j], Uj, ca.repmat(p, 1, N), Dj)
             residuals.append((xdot - f * ca.repmat(h, self.nx, 1)) / ca.repmat(xs, 1, N))
-            cost += ca.sum2(self.B[j] * h * lmap(Xr[j], U, ca.repmat(p, 1, N), Dj))
-            path.append(gmap(Xr[j], U, ca.repmat(p, 1, N), Dj))
+            cost += ca.sum2(self.B[j] * h * lmap(Xr[j], Uj, ca.repmat(p, 1, N), Dj))
+            path.append(gmap(Xr[j], Uj, ca.repmat(p, 1, N), Dj))
         cost += o.terminal_cost(X[:, -1], p)
         bnd = o.boundary(X[:, 0], X[:, -1], p)
         g_dyn = ca.vec(ca.vertcat(*residuals))
@@ -140,8 +142,10 @@ class Transcription:
                                    o.boundary_lb])
         self.ubg = np.concatenate([np.zeros(self.n_dyn), np.tile(o.path_ub, self.n_path // npath),
                                    o.boundary_ub])
-        self.lbw = self.pack(np.tile(o.x_lb[:, None], self.n_cols), np.tile(o.c_lb[:, None], N))
-        self.ubw = self.pack(np.tile(o.x_ub[:, None], self.n_cols), np.tile(o.c_ub[:, None], N))
+        self.lbw = self.pack(np.tile(o.x_lb[:, None], self.n_cols),
+                             np.tile(o.c_lb[:, None], N * d))
+        self.ubw = self.pack(np.tile(o.x_ub[:, None], self.n_cols),
+                             np.tile(o.c_ub[:, None], N * d))
         self.cost_fn = ca.Function("cost", [w, p], [cost])
         self.g_fn = ca.Function("g", [w, p], [g])
 
