@@ -1,10 +1,13 @@
-"""Benchmark the in-plane engines on the ~35 s synthetic manoeuvre.
+"""Benchmark the in-plane engines on the 35 s validation manoeuvre; optionally validate.
 
 Runs the Exudyn engine (default time step) and the hand-written engine several times, prints
 the median wall times and the largest differences between the two runs (validation
-quantities: strokes, pitch, tyre loads).
+quantities: strokes, pitch, tyre loads). ``--validate`` also prints the worst differences of
+every canonical case (statics, steps, bumps, time-step convergence, whole runs of the four
+design variants): the numbers of docs/inplane-validation.md.
 
     .venv/bin/python scripts/bench_inplane.py [--runs 5] [--dt 0.0025] [--hand-runs 3]
+    .venv/bin/python scripts/bench_inplane.py --validate
 """
 
 from __future__ import annotations
@@ -17,10 +20,16 @@ import time
 
 import numpy as np
 
-from moto_exu.inplane.engines import validation_manoeuvre
+from moto_exu.inplane import exudyn_model as ex
+from moto_exu.inplane import forces as fo
+from moto_exu.inplane import handwritten as hw
+from moto_exu.inplane.engines import compare_free_runs, simulate, validation_manoeuvre
 from moto_exu.inplane.exudyn_model import SolverOptions, simulate_exudyn
 from moto_exu.inplane.handwritten import simulate_handwritten
+from moto_exu.inplane.parameters import variant
 from moto_exu.params import load_bike
+
+BRAKE, THRUST = fo.Controls(0.0, 250.0, 40.0), fo.Controls(3000.0, 0.0, 0.0)
 
 
 def timed(fn, runs: int):
@@ -40,14 +49,60 @@ def worst_differences(a, b) -> dict[str, float]:
             for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")}
 
 
+def _line(name: str, d) -> str:
+    return (f"| {name} | {d[0] * 1e3:.4f} | {d[1] * 1e3:.4f} | {d[2]:.2e} | {d[3]:.2f} | "
+            f"{d[4]:.2f} |")
+
+
+def validate(bike) -> None:
+    """Print the worst |exudyn - handwritten| of every canonical case as Markdown rows:
+    stroke_f, stroke_r (mm), pitch (rad), Nf, Nr (N)."""
+    g = bike.gross.g
+    print("| case | stroke_f mm | stroke_r mm | pitch rad | Nf N | Nr N |")
+    print("|---|---|---|---|---|---|")
+    for name in ("reference", "progressive"):
+        b = variant(bike, name)
+        for gs in (g, 14.0):
+            qe, qh = ex.static_equilibrium_exudyn(b, gs), hw.static_equilibrium(b, gs)
+            z = np.zeros(10)
+            le = fo.applied_loads(b, qe, z, hw.NO_CONTROLS, gs)
+            lh = fo.applied_loads(b, qh, z, hw.NO_CONTROLS, gs)
+            d = [abs(le.kin.stroke_f - lh.kin.stroke_f), abs(le.kin.stroke_r - lh.kin.stroke_r),
+                 abs(le.kin.pitch - lh.kin.pitch), abs(le.Nf - lh.Nf), abs(le.Nr - lh.Nr)]
+            print(_line(f"static sag, {name}, g* = {gs:g}", d))
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), g, 30.0)
+    for name, c, gs in (("braking step", BRAKE, g), ("thrust step", THRUST, g),
+                        ("g* step 9.81 -> 13", hw.NO_CONTROLS, 13.0)):
+        for dt in (2.5e-3, 1.25e-3, 0.625e-3):
+            d, _ = compare_free_runs(bike, q0, qd0, 1.0, g_star=gs, controls=c,
+                                     opt=SolverOptions(dt=dt, dt_out=0.01))
+            print(_line(f"{name} at 30 m/s, dt {dt * 1e3:g} ms", d))
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), g, 20.0)
+    for length, dts in ((2.0, (2.5e-3, 1.25e-3)), (0.5, (1.25e-3, 0.5e-3))):
+        road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
+        for dt in dts:
+            d, _ = compare_free_runs(bike, q0, qd0, 0.8, g_star=g, controls=hw.NO_CONTROLS,
+                                     road=road, opt=SolverOptions(dt=dt, dt_out=2.5e-3))
+            print(_line(f"20 mm x {length:g} m bump at 20 m/s, dt {dt * 1e3:g} ms", d))
+    man = validation_manoeuvre(bike)
+    for name in ("reference", "anti-dive", "progressive", "pinion-down"):
+        d = worst_differences(simulate(bike, man, variant=name),
+                              simulate(bike, man, variant=name, engine="handwritten"))
+        print(_line(f"35 s manoeuvre, {name}, dt 2.5 ms", list(d.values())))
+
+
 def main() -> None:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5, help="Exudyn runs (median reported)")
     ap.add_argument("--hand-runs", type=int, default=3, help="hand-written runs")
     ap.add_argument("--dt", type=float, default=SolverOptions.dt, help="Exudyn time step, s")
+    ap.add_argument("--validate", action="store_true", help="print the validation table")
     args = ap.parse_args()
     bike = load_bike("aprilia_250_1998")
+    if args.validate:
+        validate(bike)
+        return
     man = validation_manoeuvre(bike)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")

@@ -14,7 +14,7 @@ from moto_exu.inplane import exudyn_model as ex
 from moto_exu.inplane import forces as fo
 from moto_exu.inplane import handwritten as hw
 from moto_exu.inplane.drive import Phase, synthetic_manoeuvre
-from moto_exu.inplane.engines import simulate
+from moto_exu.inplane.engines import compare_free_runs, free_run_outputs, simulate
 from moto_exu.inplane.parameters import variant
 from moto_exu.params import load_bike
 
@@ -51,22 +51,14 @@ def _sample_state(bike, rng, speed=30.0):
 
 def _outputs(bike, q, qd, controls, g_star):
     """(stroke_f, stroke_r, pitch, Nf, Nr) along a run, through the shared laws."""
-    rows = []
-    for a, b in zip(q, qd, strict=True):
-        ls = fo.applied_loads(bike, a, b, controls, g_star)
-        rows.append((ls.kin.stroke_f, ls.kin.stroke_r, ls.kin.pitch, ls.Nf, ls.Nr))
-    return np.array(rows)
+    return free_run_outputs(bike, q, qd, controls, g_star)
 
 
 def _step_differences(bike, controls, g_run=G, speed=30.0, t_end=1.0):
     """Worst |exudyn - handwritten| of (stroke_f, stroke_r, pitch, Nf, Nr) after a step in the
     controls or in g* at t = 0 from the coasting trim at ``speed`` under g = G."""
     q0, qd0, _ = hw.trim(hw.Model.build(bike), G, speed)
-    th, qh, qdh = hw.simulate_free(bike, q0, qd0, t_end, g_star=g_run, controls=controls)
-    te, qe, qde = ex.simulate_free_exudyn(bike, q0, qd0, t_end, g_star=g_run, controls=controls)
-    assert np.allclose(te, th)
-    oh, oe = _outputs(bike, qh, qdh, controls, g_run), _outputs(bike, qe, qde, controls, g_run)
-    return np.max(np.abs(oe - oh), axis=0), oh
+    return compare_free_runs(bike, q0, qd0, t_end, g_star=g_run, controls=controls)
 
 
 def _assert_agree(diff, static_loads):
@@ -202,16 +194,10 @@ def test_bump_agrees_with_the_handwritten_engine(bike, static_loads, length, dt)
     (10 Hz at 20 m/s) needs dt = 1.25 ms, a 0.5 m one (40 Hz) 0.5 ms, to meet the tolerances."""
     road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
     q0, qd0, _ = hw.trim(hw.Model.build(bike), G, 20.0)
-    opt = ex.SolverOptions(dt=dt, dt_out=2.5e-3)
-    th, qh, qdh = hw.simulate_free(bike, q0, qd0, 0.8, g_star=G, road=road, dt_out=2.5e-3)
-    te, qe, qde = ex.simulate_free_exudyn(bike, q0, qd0, 0.8, g_star=G, road=road, opt=opt)
-    assert np.allclose(te, th)
-    out = [np.array([(ls.kin.stroke_f, ls.kin.stroke_r, ls.kin.pitch, ls.Nf, ls.Nr)
-                     for ls in (fo.applied_loads(bike, a, b, hw.NO_CONTROLS, G, road=road)
-                                for a, b in zip(q, qd, strict=True))])
-           for q, qd in ((qh, qdh), (qe, qde))]
-    assert np.ptp(out[0][:, 4]) > 1000.0  # the bump does load the rear tyre
-    _assert_agree(np.max(np.abs(out[1] - out[0]), axis=0), static_loads)
+    diff, oh = compare_free_runs(bike, q0, qd0, 0.8, g_star=G, controls=hw.NO_CONTROLS,
+                                 road=road, opt=ex.SolverOptions(dt=dt, dt_out=2.5e-3))
+    assert np.ptp(oh[:, 4]) > 1000.0  # the bump does load the rear tyre
+    _assert_agree(diff, static_loads)
 
 
 def test_engines_dispatcher_agree_on_a_short_manoeuvre(bike, static_loads):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from moto_exu.inplane.drive import STANDARD_PHASES, Phase, synthetic_manoeuvre
 from moto_exu.inplane.result import InplaneResult
 from moto_exu.params import Motorcycle
@@ -43,3 +45,37 @@ def simulate(bike: Motorcycle, manoeuvre, *, engine: str = "exudyn",
         res = simulate_handwritten(bike, manoeuvre, **options)
     res.meta["variant"] = name
     return res
+
+
+VALIDATION_COLUMNS = ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")
+
+
+def free_run_outputs(bike: Motorcycle, q, qd, controls, g_star: float, road=None):
+    """(n, 5) array of stroke_f, stroke_r (m), pitch (rad), Nf, Nr (N) along a free run's
+    natural states, evaluated through the shared force laws."""
+    from moto_exu.inplane.forces import applied_loads  # noqa: PLC0415
+
+    rows = []
+    for a, b in zip(q, qd, strict=True):
+        ls = applied_loads(bike, a, b, controls, g_star, road=road)
+        rows.append((ls.kin.stroke_f, ls.kin.stroke_r, ls.kin.pitch, ls.Nf, ls.Nr))
+    return np.array(rows)
+
+
+def compare_free_runs(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float, controls,
+                      road=None, opt=None, dt_out: float = 0.01):
+    """Run both engines from (q0, qd0) at constant g_star (m/s^2) and controls for t_end s;
+    returns (worst |exudyn - handwritten| per VALIDATION_COLUMNS, handwritten outputs)."""
+    from moto_exu.inplane import exudyn_model as ex  # noqa: PLC0415
+    from moto_exu.inplane import handwritten as hw  # noqa: PLC0415
+
+    opt = opt or ex.SolverOptions(dt_out=dt_out)
+    th, qh, qdh = hw.simulate_free(bike, q0, qd0, t_end, g_star=g_star, controls=controls,
+                                   road=road, dt_out=opt.dt_out)
+    te, qe, qde = ex.simulate_free_exudyn(bike, q0, qd0, t_end, g_star=g_star,
+                                          controls=controls, road=road, opt=opt)
+    if not np.allclose(te, th):
+        raise RuntimeError("output times differ between the engines")
+    oh = free_run_outputs(bike, qh, qdh, controls, g_star, road)
+    oe = free_run_outputs(bike, qe, qde, controls, g_star, road)
+    return np.max(np.abs(oe - oh), axis=0), oh

@@ -327,13 +327,19 @@ class _TyreConstants:
     c: np.ndarray
     R_wheel: np.ndarray  # (2,) rolling radii, m
     c_wheel: np.ndarray  # (2,) radial damping, N s/m
+    k_wheel: np.ndarray  # (2,) radial stiffness, N/m
+
+    @property
+    def R_list(self) -> list[float]:
+        """Rolling radii as Python floats, m."""
+        return self.R_wheel.tolist()
 
     @classmethod
     def of(cls, bike: Motorcycle) -> _TyreConstants:
         ip, gp = bike.inplane, bike.gross
         return cls(np.repeat([gp.R_r, gp.R_f], 5), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 5),
                    np.repeat([ip.tyre_c_r, ip.tyre_c_f], 5), np.array([gp.R_r, gp.R_f]),
-                   np.array([ip.tyre_c_r, ip.tyre_c_f]))
+                   np.array([ip.tyre_c_r, ip.tyre_c_f]), np.array([ip.tyre_k_r, ip.tyre_k_f]))
 
 
 def _ground(road, x: float) -> tuple[float, float]:
@@ -376,6 +382,7 @@ class StepUpdater:
         self.tyre = _TyreConstants.of(model.bike)
         # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
         self.K, self.D, self.f = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
+        self.ref = model.ref_pos.tolist()
 
     def __call__(self, mbs, t: float) -> bool:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
@@ -481,33 +488,39 @@ class StepUpdater:
     def _tyres(self, ls: LoadSet, pos, vel, acc) -> None:
         m, tc, road, dt = self.m, self.tyre, self.inp.road, self.dt
         Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
-        base = np.array([[ls.Sr, Mr], [ls.Sf, Mf]])
-        dSM = _tyre_jacobians(m.bike, tc, base, pos, vel, road)
-        # generalised force on each wheel's (x, y, theta): (S, 0, R S + M), derivatives of
-        # its rows x and theta in (x, y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
+        base = ((ls.Sr, Mr), (ls.Sf, Mf))
+        dSM = _tyre_jacobians(m.bike, tc, np.array(base), pos, vel, road).tolist()
+        p, v, a, ref = pos.tolist(), vel.tolist(), acc.tolist(), self.ref
         K, D, f = self.K, self.D, self.f
-        disp = pos - m.ref_pos
-        for j, (k, name) in enumerate(((0, "tyre_r"), (9, "tyre_f"))):
-            R, S0, M0 = tc.R_wheel[j], base[j, 0], base[j, 1]
-            dS = dSM[j, 0]
-            dT = R * dS + dSM[j, 1]
+        ends = []
+        for j, k in ((0, 0), (1, 9)):
+            # generalised force on the wheel's (x, y, theta): (S, 0, R S + M); rows x and
+            # theta differentiated in (x, y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
+            R, (S0, M0), (dS, dM) = tc.R_list[j], base[j], dSM[j]
+            dT = [R * u + w for u, w in zip(dS, dM, strict=True)]
+            z = (p[k] - ref[k], p[k + 1] - ref[k + 1], v[k], v[k + 1], v[k + 2])
             i = 3 * j
-            K[i, i:i + 2], K[i + 2, i:i + 2] = -dS[:2], -dT[:2]
-            D[i, i:i + 3], D[i + 2, i:i + 3] = -dS[2:], -dT[2:]
-            z = np.array([disp[k], disp[k + 1], vel[k], vel[k + 1], vel[k + 2]])
-            f[i] = S0 - dS @ z
-            f[i + 2] = R * S0 + M0 - dT @ z
-            # radial connector: on while the shared law, at the state extrapolated to the
-            # step's end, gives a load; over a road its offset follows the road there
-            vx, vy = vel[k] + acc[k] * dt, vel[k + 1] + acc[k + 1] * dt
-            h, dh = _ground(road, pos[k] + (vel[k] + 0.5 * acc[k] * dt) * dt)
-            y = pos[k + 1] + (vel[k + 1] + 0.5 * acc[k + 1] * dt) * dt
-            kt = m.bike.inplane.tyre_k_f if j else m.bike.inplane.tyre_k_r
-            on = bool(forces.tyre_normal_force(R - y + h, dh * vx - vy, kt, tc.c_wheel[j]) > 0)
+            K[i, i], K[i, i + 1], K[i + 2, i], K[i + 2, i + 1] = -dS[0], -dS[1], -dT[0], -dT[1]
+            D[i, i], D[i, i + 1], D[i, i + 2] = -dS[2], -dS[3], -dS[4]
+            D[i + 2, i], D[i + 2, i + 1], D[i + 2, i + 2] = -dT[2], -dT[3], -dT[4]
+            f[i] = S0 - sum(u * w for u, w in zip(dS, z, strict=True))
+            f[i + 2] = R * S0 + M0 - sum(u * w for u, w in zip(dT, z, strict=True))
+            # the state extrapolated to the step's end, for the radial connector
+            vx, vy = v[k] + a[k] * dt, v[k + 1] + a[k + 1] * dt
+            xe = p[k] + (v[k] + 0.5 * a[k] * dt) * dt
+            ye = p[k + 1] + (v[k + 1] + 0.5 * a[k + 1] * dt) * dt
+            ends.append((xe, ye, vx, vy) + _ground(road, xe))
+        xe, ye, vx, vy, h, dh = (np.array(c) for c in zip(*ends, strict=True))
+        N = forces.tyre_normal_force(tc.R_wheel - ye + h, dh * vx - vy, tc.k_wheel, tc.c_wheel)
+        for j, name in enumerate(("tyre_r", "tyre_f")):
+            # radial connector on while the shared law gives a load at the step's end; over a
+            # road its offset follows the road there
+            on = bool(N[j] > 0.0)
             self._set((name, "on"), "obj", m.items[name], "activeConnector", on)
             if road is not None:
-                self._set((name, "off"), "obj", m.items[name], "offset", [0.0, R + h, 0.0])
-                f[i + 1] = tc.c_wheel[j] * dh * vx if on else 0.0
+                self._set((name, "off"), "obj", m.items[name], "offset",
+                          [0.0, tc.R_list[j] + float(h[j]), 0.0])
+                f[3 * j + 1] = tc.c_wheel[j] * dh[j] * vx[j] if on else 0.0
         item = m.items["tyre_slip"]
         m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)
