@@ -36,9 +36,10 @@ class ManoeuvreSettings:
     margin: float = 0.5  # m, kept from each lane border by the roll-axis contact line
     u0: float | None = None  # m/s, initial speed (open mode); None = quasi-steady start speed
     n0: float = 0.0  # m, initial lateral offset (ISO: > 0 left), open mode
-    rate_weight: float = 1e-4  # weight of the control-rate penalty (s per unit scaled rate^2 s)
+    rate_weight: float = 1e-3  # weight of the control-rate penalty (s per unit scaled rate^2 s)
     u_min: float = 3.0  # m/s, lower speed bound (keeps ds/dt > 0)
     min_load: float = 0.05  # fraction of the weight each tyre keeps (>= 0; see docs/model.md)
+    roll_rate_max: float | None = 3.0  # rad/s, bound on |phi'| (keeps e phi'^2 <= g/2)
 
     def __post_init__(self) -> None:
         if self.mode not in ("open", "lap"):
@@ -118,6 +119,9 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
     x_ub[OCP_STATES.index("Sf")] = 0.0
     x_lb[OCP_STATES.index("t")] = 0.0
     x_lb[OCP_STATES.index("alpha")], x_ub[OCP_STATES.index("alpha")] = -1.2, 1.2
+    if settings.roll_rate_max is not None:
+        x_lb[OCP_STATES.index("omega")] = -settings.roll_rate_max
+        x_ub[OCP_STATES.index("omega")] = settings.roll_rate_max
     x0 = ca.SX.sym("x0", len(OCP_STATES))
     xN = ca.SX.sym("xN", len(OCP_STATES))
     bnd, blb, bub = _boundary(settings, x0, xN, P, sc_x)
