@@ -699,7 +699,8 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
 
     Same inputs, initial state (the hand-written engine's trim at the initial speed) and
     output columns as :func:`moto_exu.inplane.handwritten.simulate_handwritten`. ``variant``:
-    a Fig. 9 design variant applied to ``bike`` (None: use ``bike`` as given); dt: time step,
+    a Fig. 9 design variant APPLIED here to ``bike`` (None: use ``bike`` as given; do not pass
+    a bike that already carries it: "pinion-down" would be applied twice); dt: time step,
     s (ignored if ``opt`` is given); road: None (flat) or a road profile as in
     :func:`forces.applied_loads`, at absolute x (the run starts with the rear axle near 0).
     """
