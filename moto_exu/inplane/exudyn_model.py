@@ -383,6 +383,7 @@ class StepUpdater:
         # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
         self.K, self.D, self.f = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
         self.ref = model.ref_pos.tolist()
+        self._prev_explicit = (None, None)  # last step's aero wrench and chain wrench per N
 
     def __call__(self, mbs, t: float) -> bool:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
@@ -437,37 +438,59 @@ class StepUpdater:
                       [0.0, -g_star, 0.0])
 
     def _explicit(self, ls: LoadSet, pos) -> None:
-        acc = {1: [0.0, 0.0, 0.0], 2: [0.0, 0.0, 0.0]}
+        """Chain and aerodynamic loads as force + couple at the CoMs of bodies 1 and 2.
+
+        Both are evaluated at the step's start; to stand for the step's end they are
+        extrapolated linearly from the previous step (second order): the aerodynamic
+        wrench itself, the chain's wrench per newton of tension (its geometry) times the
+        tension for this step. The first step, and a step after the chain went slack,
+        use the current values.
+        """
+        aero, chain = [0.0] * 6, [0.0] * 6  # (Fx, Fy, Mz) of body 1 then body 2
         for ld in ls.loads:
             if ld.name in EXPLICIT_LOADS:
                 k = BODIES.index(ld.body)
                 w = body_wrench(ld, (pos[3 * k], pos[3 * k + 1]))
-                a = acc[ld.body]
-                a[0] += w[0]
-                a[1] += w[1]
-                a[2] += w[2]
-        for b, (fx, fy, mz) in acc.items():
-            self._set(("f", b), "load", self.m.loads[f"force_{b}"], "loadVector", [fx, fy, 0.0])
-            self._set(("t", b), "load", self.m.loads[f"torque_{b}"], "loadVector", [0.0, 0.0, mz])
+                acc = aero if ld.name == "aero" else chain
+                j = 3 * (ld.body - 1)
+                acc[j], acc[j + 1], acc[j + 2] = acc[j] + w[0], acc[j + 1] + w[1], acc[j + 2] + w[2]
+        unit = [c / ls.Tc for c in chain] if ls.Tc > 0.0 else None
+        prev_aero, prev_unit = self._prev_explicit
+        self._prev_explicit = (aero, unit)
+        if prev_aero is not None:
+            aero = [2.0 * a - b for a, b in zip(aero, prev_aero, strict=True)]
+        if unit is not None and prev_unit is not None:
+            chain = [ls.Tc * (2.0 * a - b) for a, b in zip(unit, prev_unit, strict=True)]
+        for b in (1, 2):
+            j = 3 * (b - 1)
+            w = [aero[j + i] + chain[j + i] for i in range(3)]
+            self._set(("f", b), "load", self.m.loads[f"force_{b}"], "loadVector",
+                      [w[0], w[1], 0.0])
+            self._set(("t", b), "load", self.m.loads[f"torque_{b}"], "loadVector",
+                      [0.0, 0.0, w[2]])
 
     def _suspensions(self, ls: LoadSet) -> None:
-        ip, kin, items = self.m.bike.inplane, ls.kin, self.m.items
-        fork = items["fork"]
-        if _is_linear(kin.stroke_f, ip.fork_travel, 0.0):
+        """Fork and rear connectors: the law's own linear parameters where it is linear over
+        the step, else its tangent at the stroke extrapolated to the step's end (so that a
+        stop reached within the step acts at the step's end)."""
+        ip, kin, items, dt = self.m.bike.inplane, ls.kin, self.m.items, self.dt
+        sf, sf_end = kin.stroke_f, kin.stroke_f + kin.stroke_rate_f * dt
+        if _is_linear(sf, ip.fork_travel, 0.0) and _is_linear(sf_end, ip.fork_travel, 0.0):
             params = (ip.fork_k, ip.fork_z_ext, ip.fork_preload + ls.F_anti_dive)
         else:
-            f, k = _elastic_tangent(kin.stroke_f, ip.fork_k, ip.fork_preload, ip.fork_travel,
+            f, k = _elastic_tangent(sf_end, ip.fork_k, ip.fork_preload, ip.fork_travel,
                                     ip.fork_k_stop, 0.0)
-            params = (k, kin.stroke_f + ip.fork_z_ext, f + ls.F_anti_dive)
+            params = (k, sf_end + ip.fork_z_ext, f + ls.F_anti_dive)
         for name, v in zip(("stiffness", "offset", "force"), params, strict=True):
-            self._set(("fork", name), "obj", fork, name, v)
-        l12 = ip.l12
-        if _is_linear(kin.stroke_r, ip.shock_travel, ip.shock_prog):
+            self._set(("fork", name), "obj", items["fork"], name, v)
+        l12, prog = ip.l12, ip.shock_prog
+        sr, sr_end = kin.stroke_r, kin.stroke_r + kin.stroke_rate_r * dt
+        if _is_linear(sr, ip.shock_travel, prog) and _is_linear(sr_end, ip.shock_travel, prog):
             params = (ip.shock_k * l12 ** 2, 0.0, -l12 * ip.shock_preload)
         else:
-            f, k = _elastic_tangent(kin.stroke_r, ip.shock_k, ip.shock_preload, ip.shock_travel,
-                                    ip.shock_k_stop, ip.shock_prog)
-            params = (k * l12 ** 2, -kin.stroke_r / l12, -l12 * f)
+            f, k = _elastic_tangent(sr_end, ip.shock_k, ip.shock_preload, ip.shock_travel,
+                                    ip.shock_k_stop, prog)
+            params = (k * l12 ** 2, -sr_end / l12, -l12 * f)
         for name, v in zip(("stiffness", "offset", "torque"), params, strict=True):
             self._set(("shock", name), "obj", items["shock"], name, v)
 
