@@ -402,14 +402,14 @@ class StepUpdater:
         m, dt = self.m, self.dt
         pos, vel = m.state()
         q, qd = natural_coordinates(m.bike, pos, vel)
-        if record:
-            if self.count % self.every == 0:
-                self.record(t, q, qd)
-            self.count += 1
         acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
         a2 = self._pivot_acceleration(pos, vel, acc)
         c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt)
         ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt), road=self.inp.road)
+        if record:
+            if self.count % self.every == 0:
+                self.record(t, q, qd, ls)
+            self.count += 1
         self._gravity(self.inp.g_star(t + dt))
         self._explicit(ls, pos)
         self._suspensions(ls)
@@ -549,17 +549,25 @@ class StepUpdater:
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)
         m.mbs.SetObjectParameter(item, "forceVector", f)
 
-    def record(self, t: float, q, qd) -> None:
-        """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
-        inp = self.inp
-        ls = forces.applied_loads(self.m.bike, q, qd, inp.controls(t, q[3], qd[3]),
-                                  inp.g_star(t), road=inp.road)
-        kin = ls.kin
+    def record(self, t: float, q, qd, ls: LoadSet | None = None) -> None:
+        """Store the outputs at time t (s) from the natural state (controls and g* at t).
+
+        ``ls``: the step's loads at this state (controls at t + dt), if at hand: then only
+        the control-dependent outputs (chain tension, brake couples) are re-evaluated with
+        the controls at t, through the same laws.
+        """
+        inp, bike = self.inp, self.m.bike
+        c = inp.controls(t, q[3], qd[3])
+        if ls is None:
+            ls = forces.applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road)
+        kin, gp, v_reg = ls.kin, bike.gross, bike.inplane.v_reg
+        tau_f = float(forces.brake_torque(c.MFf, kin.omega4 - kin.omega2, gp.R_f, v_reg))
+        tau_r = float(forces.brake_torque(c.MFr, kin.omega1 - kin.omega3, gp.R_r, v_reg))
         self.states.append((np.array(q), np.array(qd)))
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
-                          kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, ls.Tc, ls.tau_f, ls.tau_r,
+                          kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, tau_f, tau_r,
                           qd[3], inp.u_ref(t), inp.g_star(t),
-                          float(np.max(np.abs(constraints(self.m.bike, q))))))
+                          float(np.max(np.abs(constraints(bike, q))))))
 
 
 OUTPUTS = ("t", "s", "stroke_f", "stroke_r", "arm_angle", "pitch", "Nf", "Nr", "Sf", "Sr", "Tc",
