@@ -1,0 +1,225 @@
+"""matplotlib versions of the paper's Figs. 2 to 9 (Agg backend, PNG and SVG).
+
+Every ``figN_*`` function returns a Figure whose first axes holds the plotted data as
+``ax.lines`` (tests read them with ``get_xydata()``); ``plot_manoeuvre`` and ``plot_inplane``
+save them and return the written paths as a :class:`SavedFigures` list that also carries the
+figures. Figures 3 to 9 use the paper's x axis, curvilinear abscissa [m] 0 to 900, with the
+points A, B, C, ... every 100 m on the top axis. Signs as the paper (SAE): roll > 0 leans
+right, steering > 0 to the right, longitudinal force > 0 is thrust.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # no screen: set before pyplot is imported anywhere
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from moto_exu.viz.recording import POINT_SPACING, point_label  # noqa: E402
+
+PAPER_XMAX = 900.0  # m, the paper's Figs. 3-9 span 0 to 900 m
+FORMATS = ("png", "svg")
+# line styles of the Fig. 9 variants as the paper: reference solid, anti-dive dotted,
+# progressive rear spring dashed, pinion down dash-dot
+VARIANT_STYLES = {"reference": "-", "anti-dive": ":", "progressive": "--", "pinion-down": "-."}
+VARIANT_LABELS = {"reference": "reference case", "anti-dive": "anti-dive front suspension",
+                  "progressive": "progressive rear spring",
+                  "pinion-down": "pinion position 40 mm down"}
+
+
+class SavedFigures(list):
+    """Paths of the written files (a list of Path) plus ``figures``: name -> Figure."""
+
+    def __init__(self, paths=(), figures=None):
+        super().__init__(paths)
+        self.figures: dict[str, plt.Figure] = dict(figures or {})
+
+
+def _abscissa_axes(ax, s_max: float, ylabel: str, title: str) -> None:
+    ax.set_xlabel("Curvilinear abscissa [m]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    xmax = PAPER_XMAX if s_max >= PAPER_XMAX else float(s_max)
+    ax.set_xlim(0.0, xmax)
+    ax.set_xticks(np.arange(0.0, xmax + 1e-9, 100.0))
+    ax.grid(True, alpha=0.3)
+    top = ax.secondary_xaxis("top")
+    ticks = np.arange(0.0, xmax + 1e-9, POINT_SPACING)
+    top.set_xticks(ticks, [point_label(i) for i in range(ticks.size)])
+
+
+def _new(figsize=(7.0, 3.6)):
+    fig = plt.figure(figsize=figsize, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+# ---------------------------------------------------------------- manoeuvre (Figs. 2-6)
+
+def centre_and_borders(result) -> dict[str, np.ndarray]:
+    """Reference line and borders (ISO x, y, m) rebuilt from the result's own columns:
+    heading of the reference line psi + alpha, offset n (SAE, > 0 right)."""
+    a = result.arrays
+    psi_c = a["psi"] + a["alpha"]
+    nx, ny = -np.sin(psi_c), np.cos(psi_c)  # unit normal to the left
+    xc, yc = a["x"] + a["n"] * nx, a["y"] + a["n"] * ny
+    return {"centre": np.column_stack([xc, yc]),
+            "left": np.column_stack([xc + a["w_left"] * nx, yc + a["w_left"] * ny]),
+            "right": np.column_stack([xc - a["w_right"] * nx, yc - a["w_right"] * ny])}
+
+
+def fig2_path(result, track=None):
+    """Fig. 2: the optimal path (line 0) on the circuit (borders: lines 1, 2), points A, B, ...
+    every 100 m on the reference line. Borders from ``track`` if given, else from the result."""
+    fig, ax = _new((6.5, 5.5))
+    a = result.arrays
+    ax.plot(a["x"], a["y"], "r-", lw=1.2, label="optimal path")
+    if track is not None:
+        s = np.linspace(0.0, track.length, max(int(track.length / 2.0), 2) + 1)
+        borders = [np.column_stack(track.border_points(side, s)) for side in ("left", "right")]
+        sp = np.arange(0.0, track.length + 1e-6, POINT_SPACING)
+        pts = np.column_stack(track.position(sp))
+    else:
+        cb = centre_and_borders(result)
+        borders = [cb["left"], cb["right"]]
+        sp = np.arange(0.0, a["s"][-1] + 1e-6, POINT_SPACING)
+        pts = np.column_stack([np.interp(sp, a["s"], cb["centre"][:, i]) for i in (0, 1)])
+    for b in borders:
+        ax.plot(b[:, 0], b[:, 1], "k-", lw=0.8)
+    ax.plot(pts[:, 0], pts[:, 1], "ko", ms=3, ls="none")
+    for i, (px, py) in enumerate(pts):
+        ax.annotate(point_label(i), (px, py), textcoords="offset points", xytext=(5, 5),
+                    fontsize=9, fontweight="bold")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (east)")
+    ax.set_ylabel("y [m] (north)")
+    name = result.meta.get("track", {}).get("name", "")
+    ax.set_title(f"Fig. 2 - path on the circuit {name} (points every 100 m)", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def fig3_speed(result):
+    """Fig. 3: speed u [m/s] over arc length (line 0)."""
+    fig, ax = _new()
+    ax.plot(result.s, result.u, "k-", label="simulation")
+    _abscissa_axes(ax, result.s[-1], "Velocity [m/s]", "Fig. 3 - velocity")
+    return fig
+
+
+def fig4_roll(result):
+    """Fig. 4: roll angle phi [rad] (> 0 right) over arc length (line 0)."""
+    fig, ax = _new()
+    ax.plot(result.s, result.phi, "k-", label="simulation")
+    _abscissa_axes(ax, result.s[-1], "Roll angle [rad]", "Fig. 4 - roll angle (> 0 right)")
+    return fig
+
+
+def fig5_longitudinal_forces(result):
+    """Fig. 5: longitudinal forces [N], front dashed (line 0), rear solid (line 1);
+    positive values mean thrust."""
+    fig, ax = _new()
+    ax.plot(result.s, result.Sf, "k--", label="front wheel")
+    ax.plot(result.s, result.Sr, "k-", label="rear wheel")
+    ax.legend(fontsize=8)
+    _abscissa_axes(ax, result.s[-1], "Longitudinal force [N]",
+                   "Fig. 5 - longitudinal forces (front dashed, rear solid; > 0 thrust)")
+    return fig
+
+
+def fig6_steering(result):
+    """Fig. 6: steering angle delta [rad] (> 0 right) over arc length (line 0)."""
+    fig, ax = _new()
+    ax.plot(result.s, result.delta, "k-", label="simulation")
+    _abscissa_axes(ax, result.s[-1], "Steering angle [rad]", "Fig. 6 - steering angle")
+    return fig
+
+
+def manoeuvre_figures(result, track=None) -> dict[str, plt.Figure]:
+    """Figs. 2 to 6 of a ManoeuvreResult, by file stem."""
+    return {"fig2_path": fig2_path(result, track), "fig3_speed": fig3_speed(result),
+            "fig4_roll": fig4_roll(result), "fig5_longitudinal_forces":
+            fig5_longitudinal_forces(result), "fig6_steering": fig6_steering(result)}
+
+
+# ---------------------------------------------------------------- in-plane (Figs. 7-9)
+
+def _ordered(results: dict) -> list[tuple[str, object]]:
+    """Reference first, then the others in the given order."""
+    items = list(results.items())
+    return sorted(items, key=lambda kv: kv[0] != "reference")
+
+
+def _variant_lines(ax, results: dict, column: str) -> float:
+    s_max = 0.0
+    for i, (name, res) in enumerate(_ordered(results)):
+        style = VARIANT_STYLES.get(name, ["-", "--", ":", "-."][i % 4])
+        ax.plot(res.s, res.arrays[column], style, color="k" if name == "reference" else None,
+                lw=1.0, label=VARIANT_LABELS.get(name, name))
+        s_max = max(s_max, float(res.s[-1]))
+    if len(results) > 1:
+        ax.legend(fontsize=8)
+    return s_max
+
+
+def fig7_rear_stroke(results: dict):
+    """Fig. 7: rear suspension stroke [m] (> 0 compression), one line per variant,
+    reference first."""
+    fig, ax = _new()
+    s_max = _variant_lines(ax, results, "stroke_r")
+    _abscissa_axes(ax, s_max, "Rear spring stroke [m]", "Fig. 7 - rear suspension stroke")
+    return fig
+
+
+def fig8_front_stroke(results: dict):
+    """Fig. 8: front suspension stroke [m] (> 0 compression), one line per variant."""
+    fig, ax = _new()
+    s_max = _variant_lines(ax, results, "stroke_f")
+    _abscissa_axes(ax, s_max, "Front spring stroke [m]", "Fig. 8 - front suspension stroke")
+    return fig
+
+
+def fig9_pitch(results: dict):
+    """Fig. 9: pitch angle [rad] (nose up > 0) with the design variants overlaid."""
+    fig, ax = _new()
+    s_max = _variant_lines(ax, results, "pitch")
+    _abscissa_axes(ax, s_max, "Pitch angle [rad]",
+                   "Fig. 9 - pitch and the effect of design variations")
+    return fig
+
+
+def inplane_figures(results: dict) -> dict[str, plt.Figure]:
+    """Figs. 7 to 9 of in-plane results (variant name -> InplaneResult), by file stem."""
+    return {"fig7_rear_stroke": fig7_rear_stroke(results),
+            "fig8_front_stroke": fig8_front_stroke(results), "fig9_pitch": fig9_pitch(results)}
+
+
+# ---------------------------------------------------------------- saving
+
+def save_figures(figures: dict, out_dir, formats=FORMATS, close: bool = False) -> SavedFigures:
+    """Write each figure as out_dir/<name>.<format>; returns the paths (and the figures)."""
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fig in figures.items():
+        for fmt in formats:
+            p = d / f"{name}.{fmt}"
+            fig.savefig(p, dpi=150)
+            paths.append(p)
+        if close:
+            plt.close(fig)
+    return SavedFigures(paths, {} if close else figures)
+
+
+def plot_manoeuvre(result, out_dir, track=None) -> SavedFigures:
+    """Figs. 2 to 6 of a ManoeuvreResult as PNG and SVG in out_dir; returns the paths."""
+    return save_figures(manoeuvre_figures(result, track), out_dir)
+
+
+def plot_inplane(results: dict, out_dir) -> SavedFigures:
+    """Figs. 7 to 9 of in-plane results (variant name -> InplaneResult) as PNG and SVG."""
+    if not isinstance(results, dict):
+        results = {results.meta.get("variant", "reference"): results}
+    return save_figures(inplane_figures(results), out_dir)
