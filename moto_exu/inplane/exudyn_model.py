@@ -682,6 +682,7 @@ def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.Simula
     sim.solution.sensors.writePeriod = t1 - t0
     sim.show.statistics = False
     sim.show.computationTime = False
+    sim.timeIntegration.stepInformation = 0
     return sim
 
 
@@ -694,8 +695,17 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
     model.set_initial_state(q0, qd0)
     upd.update(t0, record=False)  # initial accelerations see the loads at t0
     model.mbs.SetPreStepUserFunction(upd)
-    if not model.mbs.SolveDynamic(_simulation_settings(opt, t0, t1)):
-        raise RuntimeError("Exudyn time integration failed")
+    try:
+        ok = model.mbs.SolveDynamic(_simulation_settings(opt, t0, t1))
+    except exu.SolverError as exc:  # Exudyn raises on a failed step
+        ok = False
+        reason = str(exc)
+    else:
+        reason = "solver returned False"
+    if not ok:
+        t_fail = upd.rows[-1][0] if upd.rows else t0
+        raise RuntimeError(f"Exudyn time integration failed near t = {t_fail:.4f} s "
+                           f"(dt = {opt.dt} s): {reason}")
     pos, vel = model.state()
     q, qd = natural_coordinates(model.bike, pos, vel)
     if upd.count % every == 0:
