@@ -1,0 +1,313 @@
+"""Recordings (read back with Rerun's own RrdReader) and figures (through the Figure objects).
+
+Hermetic and fast: synthetic results on a built track (no IPOPT, no in-plane integration).
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pyarrow as pa
+import pytest
+from rerun.chunk import RrdReader
+
+from moto_exu.inplane.forces import kinematics
+from moto_exu.inplane.result import InplaneResult
+from moto_exu.manoeuvre.result import COLUMNS, ManoeuvreResult
+from moto_exu.params import load_bike
+from moto_exu.track import Arc, Clothoid, Straight, build_strip
+from moto_exu.viz import figures as vf
+from moto_exu.viz import recording as vr
+
+N = 240
+VARIANTS = ("reference", "anti-dive", "pinion-down")
+
+
+@pytest.fixture(scope="module")
+def bike():
+    return load_bike("aprilia_250_1998")
+
+
+@pytest.fixture(scope="module")
+def track():
+    elements = [Straight(300.0), Clothoid(40.0, 1 / 60.0), Arc(1.5 * math.pi * 60.0, 1 / 60.0),
+                Clothoid(40.0, 0.0), Straight(300.0)]  # about 963 m
+    return build_strip(elements,
+                       width_left=6.0, width_right=5.0, name="viz_test_strip", ds=5.0)
+
+
+@pytest.fixture(scope="module")
+def man(track, bike):
+    """Synthetic manoeuvre: a path weaving about the reference line, varying speed, roll,
+    steering and forces (arbitrary but distinct signals, SAE signs)."""
+    s = np.linspace(0.0, track.length, N)
+    w = 2 * math.pi * s / track.length
+    a = {k: np.zeros(N) for k in COLUMNS}
+    a["s"] = s
+    a["u"] = 50.0 + 15.0 * np.cos(w)
+    a["t"] = np.concatenate([[0.0], np.cumsum(np.diff(s) / (0.5 * (a["u"][1:] + a["u"][:-1])))])
+    a["n"] = 2.0 * np.sin(3 * w)
+    a["alpha"] = 0.02 * np.cos(3 * w)
+    psi_c = track.heading(s)
+    xc, yc = track.position(s)
+    a["x"], a["y"] = xc + a["n"] * np.sin(psi_c), yc - a["n"] * np.cos(psi_c)
+    a["psi"] = psi_c - a["alpha"]
+    a["phi"] = 0.9 * np.sin(2 * w)
+    a["delta"] = 0.02 * np.sin(5 * w)
+    a["Sf"], a["Sr"] = -1500.0 * np.clip(np.sin(w), 0, None), 1200.0 * np.cos(w)
+    a["Ff"], a["Fr"] = 300.0 * np.sin(4 * w), 250.0 * np.cos(4 * w)
+    a["Nf"], a["Nr"] = 800.0 + 300.0 * np.sin(w), 900.0 - 300.0 * np.sin(w)
+    a["kappa"] = track.curvature(s)
+    a["w_left"], a["w_right"] = track.width_left(s), track.width_right(s)
+    meta = {"bike": bike.identity(), "track": {"name": track.name}, "status": "synthetic"}
+    return ManoeuvreResult(a, meta)
+
+
+def _inplane(bike, name: str, k: int) -> InplaneResult:
+    """Synthetic in-plane run: design-ride-like strokes, pitch, swingarm angle and loads."""
+    n = 150
+    t = np.linspace(0.0, 15.0, n)
+    w = 2 * math.pi * t / 15.0
+    a = {"t": t, "s": 40.0 * t, "stroke_f": 0.03 + (0.02 + 0.003 * k) * np.sin(w),
+         "stroke_r": 0.025 - 0.01 * np.sin(w + k), "pitch": -0.02 * np.sin(w) * (1 + 0.2 * k),
+         "Nf": 785.0 + 200 * np.sin(w), "Nr": 900.0 - 200 * np.sin(w)}
+    ip = bike.inplane  # the arm angle above the ground follows from pitch and rear stroke
+    a["arm_angle"] = ip.shock_alpha_ext - a["stroke_r"] / ip.l12 + a["pitch"]
+    return InplaneResult(a, {"variant": name, "bike": bike.identity()})
+
+
+@pytest.fixture(scope="module")
+def inplane(bike):
+    return {v: _inplane(bike, v, k) for k, v in enumerate(VARIANTS)}
+
+
+@pytest.fixture(scope="module")
+def rrd(man, track, inplane, tmp_path_factory):
+    path = tmp_path_factory.mktemp("rec") / "sub" / "man.rrd"
+    out = vr.record_manoeuvre(man, track, path, inplane=inplane)
+    assert out == path and path.is_file()
+    return path
+
+
+def read_entities(path) -> dict[str, list]:
+    """entity path -> list of record batches, read with warnings as errors."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chunks = list(RrdReader(path).stream())
+    out: dict[str, list] = {}
+    for ch in chunks:
+        out.setdefault(ch.entity_path, []).append((ch.timeline_names, ch.to_record_batch()))
+    return out
+
+
+def temporal(entities, entity: str, timeline: str = vr.TIME) -> pa.Table:
+    """The entity's rows on timelines (static chunks dropped), concatenated, sorted by time."""
+    batches = [b for names, b in entities["/" + entity] if names]
+    table = pa.Table.from_batches(batches).combine_chunks() if len(batches) == 1 else \
+        pa.concat_tables([pa.Table.from_batches([b]) for b in batches], promote_options="default")
+    key = table.column(timeline).cast(pa.int64()).to_numpy()
+    return table.take(pa.array(np.argsort(key, kind="stable")))
+
+
+def col(table: pa.Table, name: str) -> np.ndarray:
+    return np.array(table.column(name).to_pylist(), dtype=float).squeeze()
+
+
+@pytest.fixture(scope="module")
+def entities(rrd):
+    return read_entities(rrd)
+
+
+# ---------------------------------------------------------------- manoeuvre recording
+
+def test_entities_present(entities):
+    needed = ["world/track/borders", "world/track/centre_line", "world/track/surface",
+              "world/track/points", "world/path", vr.BIKE, vr.BODY, vr.STEER, vr.FORCES,
+              f"{vr.BODY}/frame", f"{vr.BODY}/rider", f"{vr.BODY}/rear_wheel",
+              f"{vr.STEER}/front_wheel", "info", *vr.SERIES]
+    missing = [e for e in needed if "/" + e not in entities]
+    assert not missing
+
+
+def test_frames_and_timelines(entities, man):
+    for entity in (vr.BIKE, vr.BODY, vr.STEER, vr.FORCES, *vr.SERIES):
+        tab = temporal(entities, entity)
+        assert tab.num_rows == N, entity
+        assert {vr.TIME, vr.ARC} <= set(tab.column_names)
+        t = tab.column(vr.TIME).cast(pa.int64()).to_numpy() * 1e-9
+        np.testing.assert_allclose(t, man.t, atol=1e-9)
+        arc = tab.column(vr.ARC).cast(pa.int64()).to_numpy()
+        np.testing.assert_array_equal(arc, np.round(man.s * 1000).astype(np.int64))
+
+
+def test_positions_yaw_roll_steer(entities, man):
+    bike = temporal(entities, vr.BIKE)
+    pos = np.array(bike.column("Transform3D:translation").to_pylist()).reshape(N, 3)
+    np.testing.assert_allclose(pos[:, :2], np.column_stack([man.x, man.y]), rtol=1e-6)
+    quat = np.array(bike.column("Transform3D:quaternion").to_pylist()).reshape(N, 4)
+    yaw = 2 * np.arctan2(quat[:, 2], quat[:, 3])
+    np.testing.assert_allclose(np.angle(np.exp(1j * (yaw - man.psi))), 0.0, atol=1e-6)
+    body = temporal(entities, vr.BODY)
+    qr = np.array(body.column("Transform3D:quaternion").to_pylist()).reshape(N, 4)
+    np.testing.assert_allclose(2 * np.arctan2(qr[:, 0], qr[:, 3]), man.phi, atol=1e-6)
+    steer = temporal(entities, vr.STEER)
+    aa = steer.column("Transform3D:rotation_axis_angle").to_pylist()
+    ang = np.array([r[0]["angle"] for r in aa])
+    np.testing.assert_allclose(ang, -man.delta, atol=1e-6)
+
+
+def test_scalars_equal_source(entities, man):
+    use_f, use_r = vr.adherence_use(man)
+    derived = {"use_f": use_f, "use_r": use_r}
+    for entity, (name, _, _) in vr.SERIES.items():
+        got = col(temporal(entities, entity), "Scalars:scalars")
+        want = derived[name] if name in derived else man.arrays[name]
+        np.testing.assert_allclose(got, want, rtol=1e-12, err_msg=entity)
+
+
+def test_tyre_force_arrows(entities, man):
+    tab = temporal(entities, vr.FORCES)
+    vec = tab.column("Arrows3D:vectors").to_pylist()
+    assert all(len(v) == 4 for v in vec)
+    k = N // 3
+    v = np.array(vec[k])
+    np.testing.assert_allclose(v[:, 0], [man.Sf[k] * vr.FORCE_SCALE, 0, man.Sr[k]
+                                         * vr.FORCE_SCALE, 0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(v[:, 1], [0, -man.Ff[k] * vr.FORCE_SCALE, 0,
+                                         -man.Fr[k] * vr.FORCE_SCALE], rtol=1e-6, atol=1e-9)
+    # no static vectors hiding the per-frame ones
+    static = [b for names, b in entities["/" + vr.FORCES] if not names]
+    assert all("Arrows3D:vectors" not in b.schema.names for b in static)
+
+
+def test_point_labels(entities, track):
+    (batch,) = [b for _, b in entities["/world/track/points"]]
+    labels = batch.column("Points3D:labels").to_pylist()[0]
+    n = int(track.length // 100) + 1
+    assert labels == [vr.point_label(i) for i in range(n)]
+    assert labels[:4] == ["A", "B", "C", "D"] and vr.point_label(26) == "AA"
+
+
+def test_roll_and_steer_senses(man):
+    """SAE phi > 0 leans right: the rider's head moves to -y of the bike; delta > 0 turns
+    the front wheel's leading point to -y."""
+    geo = vr.bike_geometry(man.meta["bike"]["gross"], man.meta["bike"]["inplane"])
+    top = vr.rotate(vr.quat_x([0.3]), [0.0, 0.0, 1.0])[0]
+    assert top[1] < -0.2
+    ax = np.asarray(geo["steer_axis"])
+    d = 0.1
+    # Rodrigues rotation of the forward unit vector by -d about the steering axis
+    f = np.array([1.0, 0.0, 0.0])
+    r = f * math.cos(-d) + np.cross(ax, f) * math.sin(-d) + ax * (ax @ f) * (1 - math.cos(-d))
+    assert r[1] < 0
+
+
+def test_logging_is_fast(man, track, tmp_path):
+    vr.record_manoeuvre(man, track, tmp_path / "warm.rrd")  # imports warmed
+    import time
+
+    t0 = time.perf_counter()
+    vr.record_manoeuvre(man, track, tmp_path / "timed.rrd")
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_blueprint_saved(rrd):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reader = RrdReader(rrd)
+        (bp,) = reader.blueprints()
+        (recording,) = reader.recordings()
+    assert bp.application_id == recording.application_id == vr.APP_ID
+
+
+# ---------------------------------------------------------------- in-plane recording
+
+def test_inplane_entities_and_frames(entities, inplane):
+    for name, res in inplane.items():
+        n = res.t.size
+        for part in ("rear_wheel", "front_wheel", "swingarm", "fork", "frame", "chain", "com"):
+            tab = temporal(entities, f"{vr.INPLANE}/{name}/{part}")
+            assert tab.num_rows == n
+        for plot, (column, _, _) in vr.INPLANE_SERIES.items():
+            tab = temporal(entities, f"{vr.INPLANE}/plots/{plot}/{name}")
+            assert {vr.TIME, vr.ARC} <= set(tab.column_names)
+            np.testing.assert_allclose(col(tab, "Scalars:scalars"), res.arrays[column])
+
+
+def test_inplane_wheel_centres(entities, inplane):
+    res = inplane["anti-dive"]
+    q = vr.inplane_coordinates(res)
+    tab = temporal(entities, f"{vr.INPLANE}/anti-dive/rear_wheel")
+    strips = tab.column("LineStrips2D:strips").to_pylist()
+    k = 37
+    pts = vr.plane_to_world(np.array(strips[k][0]))
+    np.testing.assert_allclose(pts[:-1].mean(axis=0), q[k, 0:2], atol=1e-9)
+
+
+def test_inplane_reconstruction_round_trip(bike, inplane):
+    """The rebuilt natural coordinates reproduce the stored strokes, pitch, arm angle and
+    the rear tyre deflection."""
+    res = inplane["pinion-down"]
+    q = vr.inplane_coordinates(res)
+    for k in (0, 50, 149):
+        kin = kinematics(bike, q[k], np.zeros(10))
+        assert kin.stroke_f == pytest.approx(res.stroke_f[k], abs=1e-12)
+        assert kin.stroke_r == pytest.approx(res.stroke_r[k], abs=1e-12)
+        assert kin.pitch == pytest.approx(res.pitch[k], abs=1e-12)
+        assert kin.arm_angle == pytest.approx(res.arm_angle[k], abs=1e-12)
+        assert q[k, 1] == pytest.approx(bike.gross.R_r - res.Nr[k] / bike.inplane.tyre_k_r)
+
+
+def test_record_inplane_only(inplane, tmp_path):
+    path = vr.record_inplane(inplane, tmp_path / "ip.rrd")
+    ents = read_entities(path)
+    assert f"/{vr.INPLANE}/reference/frame" in ents and "/world/bike" not in ents
+
+
+# ---------------------------------------------------------------- figures
+
+def _xy(fig, i):
+    return fig.axes[0].lines[i].get_xydata()
+
+
+def test_manoeuvre_figures(man, track, tmp_path):
+    saved = vf.plot_manoeuvre(man, tmp_path / "figs", track=track)
+    stems = ["fig2_path", "fig3_speed", "fig4_roll", "fig5_longitudinal_forces",
+             "fig6_steering"]
+    assert [p.name for p in saved] == [f"{s}.{e}" for s in stems for e in ("png", "svg")]
+    assert all(p.is_file() and p.stat().st_size > 1000 for p in saved)
+    f = saved.figures
+    np.testing.assert_array_equal(_xy(f["fig2_path"], 0), np.column_stack([man.x, man.y]))
+    for stem, name, i in (("fig3_speed", "u", 0), ("fig4_roll", "phi", 0),
+                          ("fig5_longitudinal_forces", "Sf", 0),
+                          ("fig5_longitudinal_forces", "Sr", 1), ("fig6_steering", "delta", 0)):
+        np.testing.assert_array_equal(_xy(f[stem], i), np.column_stack([man.s, man.arrays[name]]))
+        ax = f[stem].axes[0]
+        assert ax.get_xlabel() == "Curvilinear abscissa [m]" and ax.get_xlim() == (0.0, 900.0)
+    fig5 = f["fig5_longitudinal_forces"].axes[0]
+    assert fig5.lines[0].get_linestyle() == "--" and fig5.lines[1].get_linestyle() == "-"
+
+
+def test_fig2_borders_without_track(man, track):
+    fig = vf.fig2_path(man)
+    s = man.s
+    left = np.column_stack(track.border_points("left", s))
+    right = np.column_stack(track.border_points("right", s))
+    np.testing.assert_allclose(_xy(fig, 1), left, atol=1e-6)
+    np.testing.assert_allclose(_xy(fig, 2), right, atol=1e-6)
+
+
+def test_inplane_figures(inplane, tmp_path):
+    saved = vf.plot_inplane(inplane, tmp_path / "ip")
+    assert len(saved) == 6 and all(p.is_file() for p in saved)
+    f = saved.figures
+    for stem, column in (("fig7_rear_stroke", "stroke_r"), ("fig8_front_stroke", "stroke_f"),
+                         ("fig9_pitch", "pitch")):
+        assert len(f[stem].axes[0].lines) == len(VARIANTS)
+        for i, name in enumerate(VARIANTS):  # reference first, then the given order
+            res = inplane[name]
+            np.testing.assert_array_equal(_xy(f[stem], i),
+                                          np.column_stack([res.s, res.arrays[column]]))
+        assert f[stem].axes[0].get_xlim() == (0.0, 600.0)  # synthetic run: 600 m < 900 m
+    styles = [ln.get_linestyle() for ln in f["fig9_pitch"].axes[0].lines]
+    assert styles == ["-", ":", "-."]
