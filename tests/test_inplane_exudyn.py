@@ -216,22 +216,26 @@ def test_engines_dispatcher_agree_on_a_short_manoeuvre(bike, static_loads):
 # ---------------------------------------------------------------- design variants (Fig. 9)
 
 def _exudyn_step(bike, controls, t_end=1.5, speed=30.0):
-    """(max front stroke, min pitch, max pitch, min rear stroke) after a control step."""
+    """(max front stroke, min pitch change, max pitch change, min rear stroke, final rear
+    stroke) after a control step from the coasting trim; pitch changes from the trim's."""
     q0, qd0, _ = hw.trim(hw.Model.build(bike), G, speed)
     _, q, qd = ex.simulate_free_exudyn(bike, q0, qd0, t_end, g_star=G, controls=controls)
     o = _outputs(bike, q, qd, controls, G)
-    return o[:, 0].max(), o[:, 2].min(), o[:, 2].max(), o[:, 1].min(), o[-1, 1]
+    dp = o[:, 2] - o[0, 2]
+    return o[:, 0].max(), dp.min(), dp.max(), o[:, 1].min(), o[-1, 1]
 
 
 def test_anti_dive_reduces_front_stroke_and_pitch_in_braking(bike):
     ref, ad = _exudyn_step(bike, BRAKE), _exudyn_step(variant(bike, "anti-dive"), BRAKE)
-    assert ad[0] < ref[0] - 0.002  # less front stroke
-    assert abs(ad[1]) < abs(ref[1])  # less nose-down pitch
+    assert ad[0] < ref[0] - 0.002  # less front stroke (77 -> 67 mm)
+    assert ad[1] > ref[1] + 0.003  # less nose-down pitch change (-0.057 -> -0.051 rad)
 
 
 def test_progressive_spring_reduces_pitch_in_braking(bike):
+    """Less nose-down pitch change (by about 1e-3 rad of 0.057, ten times the engines'
+    agreement tolerance): the rear extends less from its smaller static sag."""
     ref, pr = _exudyn_step(bike, BRAKE), _exudyn_step(variant(bike, "progressive"), BRAKE)
-    assert abs(pr[1]) < abs(ref[1])
+    assert pr[1] > ref[1] + 5e-4
 
 
 def test_pinion_change_acts_only_under_chain_pull(bike):
