@@ -373,8 +373,10 @@ class StepUpdater:
     """Pre-step function: evaluates the shared loads once per step and writes them into the
     Exudyn items; records the outputs every ``record_every`` steps."""
 
-    def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, record_every: int):
+    def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, record_every: int,
+                 jacobian_every: int = 1):
         self.m, self.inp, self.dt, self.every = model, inputs, dt, record_every
+        self.jac_every, self.steps, self.dSM = jacobian_every, 0, None
         self.count = 0
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
@@ -512,7 +514,10 @@ class StepUpdater:
         m, tc, road, dt = self.m, self.tyre, self.inp.road, self.dt
         Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
         base = ((ls.Sr, Mr), (ls.Sf, Mf))
-        dSM = _tyre_jacobians(m.bike, tc, np.array(base), pos, vel, road).tolist()
+        if self.dSM is None or self.steps % self.jac_every == 0:
+            self.dSM = _tyre_jacobians(m.bike, tc, np.array(base), pos, vel, road).tolist()
+        self.steps += 1
+        dSM = self.dSM
         p, v, a, ref = pos.tolist(), vel.tolist(), acc.tolist(), self.ref
         K, D, f = self.K, self.D, self.f
         ends = []
@@ -666,6 +671,7 @@ class SolverOptions:
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-8  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval (a multiple of dt)
+    jacobian_every: int = 1  # steps between refreshes of the tyre laws' derivatives
 
 
 def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.SimulationSettings:
@@ -691,7 +697,7 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
     """Integrate from the natural state (q0, qd0) at t0 to t1 (s); returns the updater holding
     the recorded outputs (rows and natural states every ``opt.dt_out``)."""
     every = max(int(round(opt.dt_out / opt.dt)), 1)
-    upd = StepUpdater(model, inputs, opt.dt, every)
+    upd = StepUpdater(model, inputs, opt.dt, every, opt.jacobian_every)
     model.set_initial_state(q0, qd0)
     upd.update(t0, record=False)  # initial accelerations see the loads at t0
     model.mbs.SetPreStepUserFunction(upd)
