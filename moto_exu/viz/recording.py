@@ -389,7 +389,7 @@ def log_inplane(rec: rr.RecordingStream, results: dict) -> None:
             rec.log(f"{base}/{part}", rr.LineStrips2D.from_fields(
                 colors=[SHAPE_COLOURS[part]], radii=0.008), static=True)
             rec.send_columns(f"{base}/{part}", indexes=idx, columns=rr.LineStrips2D.columns(
-                strips=list(plane_to_world(pts))).partition(np.ones(n, dtype=int)))
+                strips=plane_to_world(pts)).partition(np.ones(n, dtype=int)))  # (n, k, 2): fast
         for plot, (col, label, _) in INPLANE_SERIES.items():
             if col not in a:
                 continue
