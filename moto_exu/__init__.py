@@ -1,6 +1,32 @@
 """moto_exu: race-motorcycle performance studies after Cossalter, Da Lio, Lot and Fabbri (1999).
 
-The public API a script imports is re-exported here.
+The public API a script reads like the paper::
+
+    bike = load_bike("aprilia_250_1998")
+    track = load_track("simple_circuit")
+    result = solve_manoeuvre(track, bike, ManoeuvreSettings(mode="lap"))
+    suspension = simulate_inplane(bike, result, engine="exudyn", variant="anti-dive")
 """
 
 __version__ = "0.1.0"
+
+from moto_exu.manoeuvre.problem import ManoeuvreSettings  # noqa: E402
+from moto_exu.manoeuvre.qss import speed_profile  # noqa: E402
+from moto_exu.manoeuvre.result import ManoeuvreResult  # noqa: E402
+from moto_exu.manoeuvre.solver import ManoeuvreProblem, SolveError, solve_manoeuvre  # noqa: E402
+from moto_exu.params import Motorcycle, ParameterError, load_bike  # noqa: E402
+from moto_exu.track import Track, TrackError, load_track  # noqa: E402
+
+
+def simulate_inplane(bike, manoeuvre, *, engine="exudyn", variant=None, **options):
+    """In-plane suspension analysis along a manoeuvre (see moto_exu.inplane.engines)."""
+    from moto_exu.inplane.engines import simulate
+
+    return simulate(bike, manoeuvre, engine=engine, variant=variant, **options)
+
+
+__all__ = [
+    "ManoeuvreProblem", "ManoeuvreResult", "ManoeuvreSettings", "Motorcycle", "ParameterError",
+    "SolveError", "Track", "TrackError", "load_bike", "load_track", "simulate_inplane",
+    "solve_manoeuvre", "speed_profile",
+]

@@ -45,7 +45,7 @@ class GrossParameters:
     Ix: float = param("kg m^2", 0.0, doc="roll inertia about the CoM")
     Iy: float = param("kg m^2", 0.0, doc="pitch inertia about the CoM")
     Iz: float = param("kg m^2", 0.0, doc="yaw inertia about the CoM")
-    Ixz: float = param("kg m^2", doc="roll-yaw product of inertia (paper's axes, see docs/model.md)")
+    Ixz: float = param("kg m^2", doc="roll-yaw product of inertia (paper's axes, docs/model.md)")
     p: float = param("m", 0.0, doc="wheelbase")
     b: float = param("m", 0.0, doc="CoM distance ahead of the rear contact point")
     h: float = param("m", 0.0, doc="CoM height above ground, upright")
@@ -95,9 +95,11 @@ class GrossParameters:
     def check(self) -> None:
         """Raise ParameterError on inconsistent combinations."""
         if not 0.0 < self.b < self.p:
-            raise ParameterError(f"gross.b = {self.b} m must lie inside the wheelbase p = {self.p} m")
+            raise ParameterError(f"gross.b = {self.b} m must lie inside the wheelbase "
+                                 f"p = {self.p} m")
         if self.h <= self.rt:
-            raise ParameterError(f"gross.h = {self.h} m must exceed the crown radius rt = {self.rt}")
+            raise ParameterError(f"gross.h = {self.h} m must exceed the crown radius "
+                                 f"rt = {self.rt}")
 
 
 @dataclass(frozen=True)
@@ -156,9 +158,11 @@ def _check_range(value: float, fdef: dataclasses.Field, where: str) -> None:
     lo, hi = md.get("lo"), md.get("hi")
     if lo is not None and (value <= lo if md.get("lo_open", True) else value < lo):
         op = ">" if md.get("lo_open", True) else ">="
-        raise ParameterError(f"{where}: value {value} {md['unit']} is non-physical (must be {op} {lo})")
+        raise ParameterError(f"{where}: value {value} {md['unit']} is non-physical "
+                             f"(must be {op} {lo})")
     if hi is not None and value > hi:
-        raise ParameterError(f"{where}: value {value} {md['unit']} is non-physical (must be <= {hi})")
+        raise ParameterError(f"{where}: value {value} {md['unit']} is non-physical "
+                             f"(must be <= {hi})")
 
 
 def _line_of(text: str, section: str, key: str) -> int | None:

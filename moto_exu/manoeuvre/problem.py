@@ -92,7 +92,7 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
     pm = p[:len(PARAMS)]
     xm = x[:len(STATES)]
     xdot = model.f(xm, c, pm)
-    y = dict(zip(model.output_names, ca.vertsplit(model.outputs(xm, c, pm))))
+    y = dict(zip(model.output_names, ca.vertsplit(model.outputs(xm, c, pm)), strict=False))
     kappa = d[0]
     sd = cv.sdot(X["u"], X["v"], X["n"], X["alpha"], kappa)
     dxds = ca.vertcat(xdot, cv.ndot(X["u"], X["v"], X["alpha"]),

@@ -6,9 +6,9 @@ Method: Legendre-Gauss-Radau collocation of degree ``d`` (default 3) on a mesh o
 the independent variable s; states are polynomials through the interval start and the ``d``
 Radau points (the last coincides with the interval end, so continuity is by construction);
 controls take their own value at each Radau point (a polynomial of degree d-1 per interval;
-constant controls would cap lap-time convergence at second order). Radau collocation is stiffly accurate (L-stable), suits the
-fast tyre-relaxation modes (sigma/u of a few ms), and has order 2d-1 at the mesh points, which
-is what lets lap time converge to well under a millisecond on a few-metre mesh.
+constant controls would cap lap-time convergence at second order). Radau collocation is
+stiffly accurate (L-stable), suits the fast tyre-relaxation modes (sigma/u of a few ms), and
+has order 2d-1 at the mesh points for smooth solutions.
 
 Every decision variable is scaled by a typical magnitude declared with it
 (``x = x_scale * w``) and every dynamics residual by the same scale.

@@ -1,0 +1,223 @@
+"""Command-line interface: argument parsing only; every subcommand calls the public API."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from moto_exu import __version__
+
+EXIT_INPUT, EXIT_SOLVE = 2, 3
+
+
+def _err(msg: str) -> None:
+    print(f"moto-exu: error: {msg}", file=sys.stderr)
+
+
+def _publish(tmp: Path, out: Path) -> None:
+    """Move the files of a finished stage from ``tmp`` into ``out`` (only on success)."""
+    out.mkdir(parents=True, exist_ok=True)
+    for f in tmp.iterdir():
+        target = out / f.name
+        if target.is_dir():
+            shutil.rmtree(target)
+        shutil.move(str(f), target)
+
+
+def cmd_solve(a: argparse.Namespace) -> int:
+    from moto_exu.manoeuvre.problem import ManoeuvreSettings
+    from moto_exu.manoeuvre.solver import ManoeuvreProblem
+    from moto_exu.params import load_bike
+    from moto_exu.track import load_track
+
+    track, bike = load_track(a.track), load_bike(a.bike)
+    mode = "lap" if a.lap else "open" if a.open else ("lap" if track.closed else "open")
+    settings = ManoeuvreSettings(mode=mode, mesh_step=a.mesh, u0=a.u0)
+    t0 = time.perf_counter()
+    prob = ManoeuvreProblem(track, settings, verbose=not a.quiet,
+                            ipopt={"print_frequency_iter": 10} if not a.quiet else None)
+    print(f"moto-exu: {track.name} ({track.length:.0f} m, {mode}), {bike.name}: NLP "
+          f"{prob.size['variables']} variables, {prob.size['constraints']} constraints, "
+          f"built in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    result = prob.solve(bike)
+    base = prob.baseline(bike)
+    result.meta["baseline_lap_time_s"] = base.lap_time
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=".moto-exu-") as tmp:
+        result.save(tmp)
+        if not a.no_plots:
+            from moto_exu.viz.figures import plot_manoeuvre
+
+            plot_manoeuvre(result, Path(tmp) / "figures")
+        _publish(Path(tmp), out)
+    m = result.meta
+    print(f"lap time {result.lap_time:.3f} s (quasi-steady centre-line baseline "
+          f"{base.lap_time:.3f} s); IPOPT {m['status']}, {m['iterations']} iterations, "
+          f"{m['wall_time_s']:.1f} s; max violation {m['constraint_violation']:.1e}; "
+          f"penalty share {m['penalty_share']:.1e}; written to {out}")
+    return 0
+
+
+def cmd_inplane(a: argparse.Namespace) -> int:
+    from moto_exu.inplane.engines import simulate
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.params import load_bike
+
+    man = ManoeuvreResult.load(a.result)
+    bike = load_bike(a.bike or man.meta["bike"]["name"])
+    out = Path(a.out) if a.out else Path(a.result) / "inplane"
+    results = {}
+    for var in a.variant:
+        t0 = time.perf_counter()
+        res = simulate(bike, man, engine=a.engine, variant=var)
+        results[var] = res
+        print(f"moto-exu: in-plane {a.engine} {var}: {time.perf_counter() - t0:.1f} s, "
+              f"speed tracking RMS {res.meta.get('speed_rms', float('nan')):.3f} m/s",
+              file=sys.stderr)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=".moto-exu-") as tmp:
+        for var, res in results.items():
+            res.save(Path(tmp) / f"{a.engine}-{var}")
+        if not a.no_plots:
+            from moto_exu.viz.figures import plot_inplane
+
+            plot_inplane(results, Path(tmp) / "figures")
+        _publish(Path(tmp), out)
+    print(f"in-plane results written to {out}")
+    return 0
+
+
+def cmd_record(a: argparse.Namespace) -> int:
+    from moto_exu.inplane.result import InplaneResult
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.track import load_track
+    from moto_exu.viz.recording import record_manoeuvre
+
+    man = ManoeuvreResult.load(a.result)
+    track = load_track(a.track or man.meta["track"]["name"])
+    inplane = {Path(d).name: InplaneResult.load(d) for d in a.inplane} or None
+    path = record_manoeuvre(man, track, Path(a.out), inplane=inplane)
+    print(f"recording written to {path}")
+    return 0
+
+
+def cmd_plot(a: argparse.Namespace) -> int:
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.viz.figures import plot_manoeuvre
+
+    man = ManoeuvreResult.load(a.result)
+    out = Path(a.out) if a.out else Path(a.result) / "figures"
+    files = plot_manoeuvre(man, out)
+    print(f"{len(files)} figure files written to {out}")
+    return 0
+
+
+def cmd_sweep(a: argparse.Namespace) -> int:
+    from moto_exu.sweep import run_sweep_cli
+
+    return run_sweep_cli(a)
+
+
+def cmd_reproduce(a: argparse.Namespace) -> int:
+    from moto_exu.reproduce import reproduce
+
+    return reproduce(Path(a.out), force=a.force, quick=a.quick)
+
+
+def cmd_list(a: argparse.Namespace) -> int:
+    from moto_exu.params import shipped_bikes
+    from moto_exu.track import shipped_names
+
+    print("tracks:", ", ".join(shipped_names()))
+    print("motorcycles:", ", ".join(shipped_bikes()))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="moto-exu", description=(
+        "Race-motorcycle performance studies after Cossalter, Da Lio, Lot and Fabbri (1999): "
+        "minimum-time optimal manoeuvres (CasADi/IPOPT) and in-plane multibody dynamics "
+        "(Exudyn)."))
+    p.add_argument("--version", action="version", version=f"moto-exu {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    s = sub.add_parser("reproduce", help="the main job: reproduce the paper into DIR")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--force", action="store_true", help="recompute stages already done")
+    s.add_argument("--quick", action="store_true", help="reduced configuration (tests)")
+    s.set_defaults(func=cmd_reproduce)
+
+    s = sub.add_parser("solve", help="minimum-time optimal manoeuvre on a track")
+    s.add_argument("--track", required=True, help="shipped track name or track file")
+    s.add_argument("--bike", default="aprilia_250_1998", help="shipped motorcycle or TOML file")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--open", action="store_true", help="open manoeuvre (paper's Table 1)")
+    g.add_argument("--lap", action="store_true", help="periodic closed lap")
+    s.add_argument("--mesh", type=float, default=4.0, help="mesh step in m (default 4)")
+    s.add_argument("--u0", type=float, default=None, help="initial speed in m/s (open)")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--quiet", action="store_true", help="no IPOPT progress")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.set_defaults(func=cmd_solve)
+
+    s = sub.add_parser("sweep", help="parameter sweep (e.g. the paper's Table 2)")
+    s.add_argument("spec", help="shipped sweep name (table2) or sweep TOML file")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
+    s.add_argument("--workers", type=int, default=None, help="local worker processes")
+    s.set_defaults(func=cmd_sweep)
+
+    s = sub.add_parser("inplane", help="in-plane suspension analysis along a manoeuvre")
+    s.add_argument("result", help="manoeuvre result directory")
+    s.add_argument("--engine", choices=("exudyn", "handwritten"), default="exudyn")
+    s.add_argument("--variant", action="append", default=None,
+                   choices=("reference", "anti-dive", "progressive", "pinion-down"),
+                   help="design variant (repeatable; default reference)")
+    s.add_argument("--bike", default=None, help="motorcycle (default: the manoeuvre's)")
+    s.add_argument("--out", default=None, help="output directory (default RESULT/inplane)")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.set_defaults(func=cmd_inplane)
+
+    s = sub.add_parser("record", help="Rerun recording of a manoeuvre (and in-plane runs)")
+    s.add_argument("result", help="manoeuvre result directory")
+    s.add_argument("--out", required=True, help="output .rrd file")
+    s.add_argument("--track", default=None, help="track (default: the manoeuvre's)")
+    s.add_argument("--inplane", action="append", default=[], help="in-plane result directory")
+    s.set_defaults(func=cmd_record)
+
+    s = sub.add_parser("plot", help="the paper's figures from a manoeuvre result")
+    s.add_argument("result", help="manoeuvre result directory")
+    s.add_argument("--out", default=None, help="figure directory (default RESULT/figures)")
+    s.set_defaults(func=cmd_plot)
+
+    s = sub.add_parser("list", help="list shipped tracks and motorcycles")
+    s.set_defaults(func=cmd_list)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``moto-exu`` console script."""
+    from moto_exu.manoeuvre.solver import SolveError
+    from moto_exu.params import ParameterError
+    from moto_exu.track import TrackError
+
+    args = build_parser().parse_args(argv)
+    if getattr(args, "variant", "x") is None:
+        args.variant = ["reference"]
+    try:
+        return int(args.func(args) or 0)
+    except (TrackError, ParameterError, FileNotFoundError, ValueError) as exc:
+        _err(str(exc))
+        return EXIT_INPUT
+    except SolveError as exc:
+        _err(f"{exc} (no result written)")
+        return EXIT_SOLVE
+
+
+if __name__ == "__main__":
+    sys.exit(main())
