@@ -23,7 +23,7 @@ from moto_exu.manoeuvre.transcription import SpaceOCP
 OCP_STATES = STATES + ("n", "alpha", "t")
 BC_PARAMS = ("u0", "n0")
 PATH_NAMES = ("ellipse_f", "ellipse_r", "Nf", "Nr", "power", "thrust", "border_right",
-              "border_left", "roll")
+              "border_left", "roll", "roll_accel")
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,7 @@ class ManoeuvreSettings:
     u_min: float = 3.0  # m/s, lower speed bound (keeps ds/dt > 0)
     min_load: float = 0.05  # fraction of the weight each tyre keeps (>= 0; see docs/model.md)
     roll_rate_max: float | None = 3.0  # rad/s, bound on |phi'| (keeps e phi'^2 <= g/2)
+    roll_accel_max: float = 10.0  # rad/s^2, bound on |phi''| (keeps e phi'' <= 0.6 g)
 
     def __post_init__(self) -> None:
         if self.mode not in ("open", "lap"):
@@ -108,11 +109,12 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
         X["Sr"] / P["S_max"],
         X["n"] - d[1], -X["n"] - d[2],
         X["phi"] / P["phi_max"],
+        y["domega"] / settings.roll_accel_max,
     )
     inf = np.inf
     nmin = settings.min_load
-    path_lb = np.array([-inf, -inf, nmin, nmin, -inf, -inf, -inf, -inf, -1.0])
-    path_ub = np.array([0, 0, inf, inf, 1.0, 1.0, 0, 0, 1.0])
+    path_lb = np.array([-inf, -inf, nmin, nmin, -inf, -inf, -inf, -inf, -1.0, -1.0])
+    path_ub = np.array([0, 0, inf, inf, 1.0, 1.0, 0, 0, 1.0, 1.0])
     x_lb = np.full(len(OCP_STATES), -inf)
     x_ub = np.full(len(OCP_STATES), inf)
     x_lb[OCP_STATES.index("u")] = settings.u_min

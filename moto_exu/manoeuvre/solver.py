@@ -160,6 +160,7 @@ class ManoeuvreProblem:
         Y = np.array(model.outputs.map(len(s))(X[:9], Uc, np.tile(p[: len(PARAMS)][:, None],
                                                                len(s)))).reshape(nm, -1)
         A = {k: X[i] for i, k in enumerate(OCP_STATES)}
+        A["t"] = A["t"] - A["t"][0]  # t(0) = 0 holds to IPOPT's tolerance; make it exact
         A.update({k: Y[i] for i, k in enumerate(model.output_names)
                   if k in ("Nf", "Nr", "delta", "ax", "ay")})
         A.update({"jFf": Uc[0], "jSf": Uc[1], "jSr": Uc[2]})
