@@ -1,0 +1,124 @@
+"""Sweeps on a short open track: processes vs Dask, failures, warm starts, sensitivities, resume.
+
+Track: the first 300 m of Mugello (T1 to T3) on a coarse 6 m mesh; the initial speed is fixed
+(u0) so that every parameter enters only through the motorcycle.
+"""
+
+import csv
+import json
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from moto_exu.manoeuvre.problem import ManoeuvreSettings
+from moto_exu.sweep import SensitivitySpec, SweepSpec, Variation, run_sweep, write_reports
+from moto_exu.sweep.run import RECORD, case_dir
+
+SETTINGS = ManoeuvreSettings(mesh_step=6.0, u0=70.0)
+TWO = (Variation("h +10%", "gross.h", relative=0.10, paper_difference_s=-0.010),
+       Variation("m -10%", "gross.m", relative=-0.10, paper_difference_s=-0.187))
+FAIL = Variation("m +30% (max_iter 3)", "gross.m", relative=0.30, ipopt={"max_iter": 3})
+
+
+def short_spec(variations=TWO, sensitivity=None) -> SweepSpec:
+    return SweepSpec(name="short", bike="aprilia_250_1998", track="mugello_t1_t3",
+                     segment_m=(0.0, 300.0), settings=SETTINGS, variations=variations,
+                     sensitivity=sensitivity)
+
+
+@pytest.fixture(scope="module")
+def by_processes(tmp_path_factory):
+    out = tmp_path_factory.mktemp("procs")
+    return run_sweep(short_spec(), out, workers=2, progress=False, check_reference=False)
+
+
+@pytest.fixture(scope="module")
+def full(tmp_path_factory):
+    """A failing variation and a sensitivity check, run on threads of this process."""
+    out = tmp_path_factory.mktemp("full")
+    spec = short_spec(TWO + (FAIL,), SensitivitySpec(("gross.h", "gross.m"), 0.01))
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        return run_sweep(spec, out, executor=ex, progress=False)
+
+
+def _laps(outcome):
+    return [outcome.reference.lap_time_s] + [c.lap_time_s for c in outcome.cases]
+
+
+def test_processes_solve_every_variation(by_processes):
+    o = by_processes
+    assert o.exit_code == 0 and not o.failed
+    assert all(c.ok and c.warm_start for c in o.cases)
+    assert all(abs(c.difference_s) > 1e-4 for c in o.cases)
+
+
+def test_dask_local_cluster_gives_identical_numbers(by_processes, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  protocol="tcp", host="127.0.0.1",
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        o = run_sweep(short_spec(), tmp_path, scheduler=client, progress=False,
+                      check_reference=False)
+    assert o.exit_code == 0
+    assert _laps(o) == pytest.approx(_laps(by_processes), abs=1e-9)
+
+
+def test_failed_variation_is_reported_and_others_finish(full):
+    bad = [c for c in full.cases if not c.ok]
+    assert [c.label for c in bad] == [FAIL.label]
+    assert bad[0].status == "Maximum_Iterations_Exceeded"
+    assert full.exit_code == 1 and "1 failed" in full.summary()
+    assert sum(c.ok for c in full.cases) == len(full.cases) - 1
+    rec = json.loads((case_dir(full.out_dir, FAIL.label) / RECORD).read_text())
+    assert rec["ok"] is False and rec["status"] == "Maximum_Iterations_Exceeded"
+
+
+def test_warm_started_reference_reproduces_cold_reference(full):
+    chk = full.reference_check
+    assert chk is not None and chk.ok and chk.iterations > 0
+    assert abs(chk.difference_s) < 1e-4
+
+
+def test_same_mesh_for_reference_and_variations(full):
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+
+    ref = ManoeuvreResult.load(full.out_dir / "reference")
+    var = ManoeuvreResult.load(case_dir(full.out_dir, "h +10%"))
+    assert (ref.s == var.s).all() and var.meta["warm_start"]
+
+
+def test_sensitivity_agrees_with_finite_differences(full):
+    from moto_exu.sweep import sensitivities
+
+    rows = sensitivities(full)
+    assert [r.parameter for r in rows] == ["gross.h", "gross.m"]
+    for r in rows:
+        # central differences of +-1 % solves: truncation and solver tolerance, 2 %
+        assert r.dJ_dp == pytest.approx(r.fd_dJ_dp, rel=0.02)
+
+
+def test_resume_skips_done_variations(full, tmp_path):
+    import shutil
+
+    out = tmp_path / "again"
+    shutil.copytree(full.out_dir, out)
+    shutil.rmtree(case_dir(out, "h +10%"))  # as if interrupted while h +10% was in flight
+    (out / ".tmp-h_+10-x").mkdir()  # a half-written case left behind
+    with ThreadPoolExecutor(max_workers=1) as ex:
+        o = run_sweep(full.spec, out, executor=ex, progress=False, check_reference=False)
+    solved = [c.label for c in o.cases if not c.resumed]
+    assert o.reference.resumed
+    assert sorted(solved) == sorted(["h +10%", FAIL.label])  # failures are retried
+    assert _laps(o) == pytest.approx(_laps(full), abs=1e-9, nan_ok=True)
+
+
+def test_reports(full):
+    paths = write_reports(full)
+    rows = list(csv.DictReader(paths["csv"].open()))
+    assert [r["case"] for r in rows[:2]] == ["h +10%", "m -10%"]
+    md = paths["markdown"].read_text()
+    assert "| h +10% | +10% |" in md and "FAILED: Maximum_Iterations_Exceeded" in md
+    assert paths["chart"].stat().st_size > 1000
+    assert "gross.h" in paths["sensitivity"].read_text()
+    assert json.loads(paths["outcome"].read_text())["exit_code"] == 1
