@@ -118,9 +118,9 @@ def cmd_plot(a: argparse.Namespace) -> int:
 
 
 def cmd_sweep(a: argparse.Namespace) -> int:
-    from moto_exu.sweep import run_sweep_cli
+    from moto_exu.sweep import sweep_main
 
-    return run_sweep_cli(a)
+    return sweep_main(a.spec, a.out, scheduler=a.scheduler, workers=a.workers)
 
 
 def cmd_reproduce(a: argparse.Namespace) -> int:

@@ -1,0 +1,165 @@
+"""The main job: reproduce the paper's study into one directory, with a report that compares.
+
+Stages (each cached by a hash of its inputs; ``force`` recomputes):
+1. sweep: the reference manoeuvre on the simple circuit (cold) and the Table 2 variations
+   (warm-started on the same mesh); the reference result is the manoeuvre of every later stage;
+2. inplane: the Exudyn engine for the reference and the three design variants, the
+   hand-written engine for the reference, and the comparison of the two engines;
+3. figures and the Rerun recording;
+4. report.md: point by point against the paper, every claim with its number.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from moto_exu import __version__
+
+VARIANTS = ("reference", "anti-dive", "progressive", "pinion-down")
+PAPER_LAP_S = 35.561
+
+
+def _log(msg: str, t0: float) -> None:
+    print(f"[{time.perf_counter() - t0:7.1f} s] {msg}", file=sys.stderr, flush=True)
+
+
+def _digest(*parts) -> str:
+    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _cached(stage_dir: Path, key: str, force: bool) -> bool:
+    f = stage_dir / "stage.json"
+    return not force and f.is_file() and json.loads(f.read_text()).get("key") == key
+
+
+def _mark(stage_dir: Path, key: str, **info) -> None:
+    stage_dir.mkdir(parents=True, exist_ok=True)
+    (stage_dir / "stage.json").write_text(json.dumps({"key": key, **info}, indent=2))
+
+
+def sweep_spec(quick: bool):
+    """The Table 2 sweep; ``quick``: a 300 m open part, coarse mesh, two variations."""
+    from moto_exu.sweep import load_spec
+
+    spec = load_spec("table2")
+    if not quick:
+        return spec
+    settings = dataclasses.replace(spec.settings, mode="open", u0=70.0, mesh_step=8.0)
+    return dataclasses.replace(spec, name="table2-quick", track="mugello_t1_t3",
+                               segment_m=(0.0, 300.0), settings=settings,
+                               variations=spec.variations[:2], sensitivity=None)
+
+
+def stage_sweep(out: Path, quick: bool, force: bool, t0: float):
+    """Reference manoeuvre plus Table 2; returns the outcome."""
+    from moto_exu.sweep import run_sweep, write_reports
+
+    spec = sweep_spec(quick)
+    d = out / "table2"
+    if force and d.exists():
+        shutil.rmtree(d)
+    outcome = run_sweep(spec, d, progress=True)
+    write_reports(outcome)
+    _log(f"sweep: {outcome.summary()}", t0)
+    if not outcome.reference.ok:
+        raise RuntimeError("the reference manoeuvre did not converge; see " + str(d))
+    return outcome
+
+
+def stage_inplane(out: Path, man_dir: Path, quick: bool, force: bool, t0: float) -> dict:
+    """Both engines on the reference manoeuvre, the variants with Exudyn, and their agreement."""
+    from moto_exu.inplane.engines import simulate
+    from moto_exu.inplane.result import InplaneResult
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.params import load_bike
+
+    man = ManoeuvreResult.load(man_dir)
+    bike = load_bike(man.meta["bike"]["name"])
+    d = out / "inplane"
+    runs = [("exudyn", v) for v in (VARIANTS[:1] if quick else VARIANTS)]
+    runs.append(("handwritten", "reference"))
+    key = _digest((man_dir / "manoeuvre.csv").read_text(), bike.identity(), runs, __version__)
+    if _cached(d, key, force):
+        _log("inplane: reused (inputs unchanged)", t0)
+    else:
+        times = {}
+        for engine, var in runs:
+            t1 = time.perf_counter()
+            res = simulate(bike, man, engine=engine, variant=var)
+            res.save(d / f"{engine}-{var}")
+            times[f"{engine}-{var}"] = time.perf_counter() - t1
+            _log(f"inplane: {engine} {var} in {times[f'{engine}-{var}']:.1f} s", t0)
+        _mark(d, key, wall_s=times)
+    results = {name: InplaneResult.load(d / name) for name in
+               (f"{e}-{v}" for e, v in runs)}
+    return results
+
+
+def engine_agreement(a, b) -> dict:
+    """Worst differences between two in-plane results on a common time grid."""
+    t = a.t
+    out = {}
+    for k, unit in (("stroke_f", "m"), ("stroke_r", "m"), ("pitch", "rad"), ("Nf", "N"),
+                    ("Nr", "N")):
+        out[k] = float(np.max(np.abs(getattr(a, k) - np.interp(t, b.t, getattr(b, k)))))
+    return out
+
+
+def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
+    """Run every stage into ``out``; returns the exit status (0 when all succeeded)."""
+    t0 = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    timings: dict[str, float] = {}
+    _log(f"moto-exu {__version__}: reproducing Cossalter et al. (1999) into {out}", t0)
+
+    t1 = time.perf_counter()
+    outcome = stage_sweep(out, quick, force, t0)
+    timings["reference manoeuvre + Table 2 sweep"] = time.perf_counter() - t1
+    man_dir = out / "manoeuvre"
+    from moto_exu.sweep.run import case_dir
+
+    if man_dir.exists():
+        shutil.rmtree(man_dir)
+    shutil.copytree(case_dir(out / "table2", "reference"), man_dir)
+
+    t1 = time.perf_counter()
+    inplane = stage_inplane(out, man_dir, quick, force, t0)
+    timings["in-plane (Exudyn variants + hand-written)"] = time.perf_counter() - t1
+
+    t1 = time.perf_counter()
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.track import load_track
+    from moto_exu.viz import plot_inplane, plot_manoeuvre, record_manoeuvre
+
+    man = ManoeuvreResult.load(man_dir)
+    spec = outcome.spec
+    track = load_track(spec.track)
+    if spec.segment_m is not None:
+        track = track.segment(*spec.segment_m)
+    exu = {k.split("-", 1)[1]: v for k, v in inplane.items() if k.startswith("exudyn-")}
+    figs = list(plot_manoeuvre(man, out / "figures", track=track))
+    figs += list(plot_inplane(exu, out / "figures"))
+    rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
+    timings["figures + recording"] = time.perf_counter() - t1
+    _log(f"figures: {len(figs)} files; recording {rrd}", t0)
+
+    from moto_exu.report import write_report
+
+    agreement = engine_agreement(inplane["exudyn-reference"], inplane["handwritten-reference"])
+    timings["total"] = time.perf_counter() - t0
+    report = write_report(out, man, outcome, inplane, agreement, timings)
+    _log(f"report: {report}", t0)
+    print(f"lap time {man.lap_time:.3f} s (paper {PAPER_LAP_S} s); "
+          f"sweep {outcome.summary()}; engines agree: "
+          f"strokes {1e3 * max(agreement['stroke_f'], agreement['stroke_r']):.3f} mm, "
+          f"pitch {agreement['pitch']:.2e} rad; total {timings['total']:.0f} s; "
+          f"files in {out}")
+    return 0 if not outcome.failed else 1
