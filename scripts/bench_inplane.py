@@ -33,13 +33,15 @@ BRAKE, THRUST = fo.Controls(0.0, 250.0, 40.0), fo.Controls(3000.0, 0.0, 0.0)
 
 
 def timed(fn, runs: int):
-    """(median wall time in s, all times, last result) of ``runs`` calls of fn()."""
-    times, res = [], None
+    """(median wall time, median CPU time of this process, all wall times, last result) of
+    ``runs`` calls of fn(), s. CPU time is the fairer figure when other jobs share the cores."""
+    walls, cpus, res = [], [], None
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), times, res
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus), walls, res
 
 
 def worst_differences(a, b) -> dict[str, float]:
@@ -106,12 +108,15 @@ def main() -> None:
     man = validation_manoeuvre(bike)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")
-    med_e, all_e, res_e = timed(lambda: simulate_exudyn(bike, man, dt=args.dt), args.runs)
-    print(f"exudyn (dt = {args.dt * 1e3:g} ms): median {med_e:.2f} s  runs "
-          + " ".join(f"{t:.2f}" for t in all_e))
-    med_h, all_h, res_h = timed(lambda: simulate_handwritten(bike, man), args.hand_runs)
-    print(f"handwritten (RK45, rtol 1e-7): median {med_h:.2f} s  runs "
+    print(f"load average before: {os.getloadavg()[0]:.2f}")
+    med_e, cpu_e, all_e, res_e = timed(lambda: simulate_exudyn(bike, man, dt=args.dt),
+                                       args.runs)
+    print(f"exudyn (dt = {args.dt * 1e3:g} ms): median wall {med_e:.2f} s, CPU {cpu_e:.2f} s;"
+          " runs " + " ".join(f"{t:.2f}" for t in all_e))
+    med_h, cpu_h, all_h, res_h = timed(lambda: simulate_handwritten(bike, man), args.hand_runs)
+    print(f"handwritten (RK45, rtol 1e-7): median wall {med_h:.2f} s, CPU {cpu_h:.2f} s; runs "
           + " ".join(f"{t:.2f}" for t in all_h))
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
     d = worst_differences(res_e, res_h)
     print("worst |exudyn - handwritten|: "
           f"stroke_f {d['stroke_f'] * 1e3:.4f} mm, stroke_r {d['stroke_r'] * 1e3:.4f} mm, "

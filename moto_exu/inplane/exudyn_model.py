@@ -450,12 +450,13 @@ class StepUpdater:
         """
         aero, chain = [0.0] * 6, [0.0] * 6  # (Fx, Fy, Mz) of body 1 then body 2
         for ld in ls.loads:
-            if ld.name in EXPLICIT_LOADS:
-                k = BODIES.index(ld.body)
-                w = body_wrench(ld, (pos[3 * k], pos[3 * k + 1]))
-                acc = aero if ld.name == "aero" else chain
-                j = 3 * (ld.body - 1)
-                acc[j], acc[j + 1], acc[j + 2] = acc[j] + w[0], acc[j + 1] + w[1], acc[j + 2] + w[2]
+            if ld.name not in EXPLICIT_LOADS:
+                continue
+            j = 3 * (ld.body - 1)
+            (fx, fy), (px, py) = ld.force, ld.point
+            mz = (px - pos[j]) * fy - (py - pos[j + 1]) * fx + ld.torque
+            acc = aero if ld.name == "aero" else chain
+            acc[j], acc[j + 1], acc[j + 2] = acc[j] + fx, acc[j + 1] + fy, acc[j + 2] + mz
         unit = [c / ls.Tc for c in chain] if ls.Tc > 0.0 else None
         prev_aero, prev_unit = self._prev_explicit
         self._prev_explicit = (aero, unit)
@@ -463,13 +464,11 @@ class StepUpdater:
             aero = [2.0 * a - b for a, b in zip(aero, prev_aero, strict=True)]
         if unit is not None and prev_unit is not None:
             chain = [ls.Tc * (2.0 * a - b) for a, b in zip(unit, prev_unit, strict=True)]
-        for b in (1, 2):
-            j = 3 * (b - 1)
-            w = [aero[j + i] + chain[j + i] for i in range(3)]
-            self._set(("f", b), "load", self.m.loads[f"force_{b}"], "loadVector",
-                      [w[0], w[1], 0.0])
-            self._set(("t", b), "load", self.m.loads[f"torque_{b}"], "loadVector",
-                      [0.0, 0.0, w[2]])
+        w = [a + b for a, b in zip(aero, chain, strict=True)]
+        mbs, loads = self.m.mbs, self.m.loads
+        for b, j in ((1, 0), (2, 3)):
+            mbs.SetLoadParameter(loads[f"force_{b}"], "loadVector", [w[j], w[j + 1], 0.0])
+            mbs.SetLoadParameter(loads[f"torque_{b}"], "loadVector", [0.0, 0.0, w[j + 2]])
 
     def _suspensions(self, ls: LoadSet) -> None:
         """Fork and rear connectors: the law's own linear parameters where it is linear over
@@ -538,7 +537,7 @@ class StepUpdater:
             xe = p[k] + (v[k] + 0.5 * a[k] * dt) * dt
             ye = p[k + 1] + (v[k + 1] + 0.5 * a[k + 1] * dt) * dt
             ends.append((xe, ye, vx, vy) + _ground(road, xe))
-        xe, ye, vx, vy, h, dh = (np.array(c) for c in zip(*ends, strict=True))
+        xe, ye, vx, vy, h, dh = np.array(ends).T
         N = forces.tyre_normal_force(tc.R_wheel - ye + h, dh * vx - vy, tc.k_wheel, tc.c_wheel)
         for j, name in enumerate(("tyre_r", "tyre_f")):
             # radial connector on while the shared law gives a load at the step's end; over a
