@@ -12,24 +12,26 @@ load enters Exudyn:
 - fork and rear suspension: ``ObjectConnectorLinearSpringDamper`` along the fork axis and
   ``ObjectConnectorTorsionalSpringDamper`` about the pivot, with the parameter values of the
   shared law. Where the law is not linear (progressive spring, stops) the connector carries
-  its tangent at the start of each step (stiffness = numerical slope of the shared law,
-  offset and preload so that it reproduces the law's force there);
+  its tangent (numerical slope of the shared law, offset and preload reproducing the law's
+  force) at the stroke extrapolated to the step's end;
 - tyre radial load: ``ObjectConnectorCartesianSpringDamper`` (vertical stiffness and damping
-  only) from the ground to each wheel centre, switched off while the law gives no load;
+  only) from the ground to each wheel centre, on while the law gives a load at the state
+  extrapolated to the step's end; over a road its offset follows the road there;
 - tyre longitudinal force and rolling-resistance couple: one ``ObjectGenericODE2`` on the two
-  wheel nodes holding the shared law linearised at the start of each step in the wheel's
-  velocities and height (force vector, damping and stiffness matrices), so that the stiff
-  slip dynamics stay implicit;
+  wheel nodes holding the shared law linearised each step in the wheels' positions and
+  velocities (force vector, damping and stiffness matrices), so that the stiff slip
+  dynamics stay implicit;
 - brakes: ``ObjectConnectorTorsionalSpringDamper`` (zero stiffness) between the brake carrier
   and each wheel, with the shared law linearised in the relative spin;
-- chain tension, aerodynamic force: force-plus-couple loads at the bodies' centres of mass;
-  anti-dive: the fork connector's constant force;
+- chain tension, aerodynamic force: force-plus-couple loads at the bodies' centres of mass,
+  extrapolated linearly to the step's end; anti-dive: the fork connector's constant force;
 - apparent gravity g*(t): ``LoadMassProportional`` on every body.
 
 All per-step values are computed once per time step in a pre-step function (one call of
-:func:`forces.applied_loads`); nothing Python runs inside Newton's iterations. The cost is a
-one-step lag of the explicitly applied loads (chain, aero, controller) and a second-order
-linearisation error of the others; ``docs/inplane-validation.md`` measures it against the
+:func:`forces.applied_loads`); nothing Python runs inside Newton's iterations. Exudyn's
+generalized-alpha enforces the equations at the step's end, so time signals and the speed
+controller are evaluated there (the controller on the extrapolated state). What remains is
+a second-order error in dt; ``docs/inplane-validation.md`` measures it against the
 hand-written engine.
 """
 
