@@ -118,7 +118,8 @@ is read from the result files in this directory.
 
 | | paper | project |
 |---|---|---|
-| reference lap ({m['track']['name']}, {m['track']['length_m']:.0f} m) | {PAPER_LAP_S} s | {man.lap_time:.3f} s |
+| reference lap ({m['track']['name']}, {m['track']['length_m']:.0f} m) | {PAPER_LAP_S} s \
+| {man.lap_time:.3f} s |
 
 The paper's "simple circuit" closes the Mugello part with a loop it does not specify; ours is
 made up (tracks/README.md) and {m['track']['length_m']:.0f} m long, so the lap times are not

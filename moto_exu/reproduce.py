@@ -107,8 +107,7 @@ def engine_agreement(a, b) -> dict:
     """Worst differences between two in-plane results on a common time grid."""
     t = a.t
     out = {}
-    for k, unit in (("stroke_f", "m"), ("stroke_r", "m"), ("pitch", "rad"), ("Nf", "N"),
-                    ("Nr", "N")):
+    for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr"):  # m, m, rad, N, N
         out[k] = float(np.max(np.abs(getattr(a, k) - np.interp(t, b.t, getattr(b, k)))))
     return out
 

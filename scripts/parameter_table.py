@@ -18,7 +18,8 @@ def main(name: str = "aprilia_250_1998") -> None:
         obj = getattr(bike, section)
         if obj is None:
             continue
-        print(f"## [{section}]\n\n| name | value | unit | meaning | source |\n|---|---|---|---|---|")
+        print(f"## [{section}]\n\n| name | value | unit | meaning | source |")
+        print("|---|---|---|---|---|")
         for f in fields(obj):
             md = f.metadata
             print(f"| {f.name} | {getattr(obj, f.name):.6g} | {md['unit']} | {md['doc']} | "
