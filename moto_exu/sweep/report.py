@@ -15,9 +15,15 @@ TABLE_COLUMNS = ("case", "parameter", "change", "lap_time_s", "difference_s",
                  "iterations", "wall_s")
 
 
+ZERO_S = 1e-5  # s, lap-time changes below this are zero (solver resolution about 1e-8 s)
+
+
 def _sign_agrees(ours: float | None, paper: float | None) -> str:
+    """'yes', 'no', or 'zero' when our change is below the resolution ZERO_S."""
     if ours is None or paper is None:
         return ""
+    if abs(ours) < ZERO_S:
+        return "zero"
     return "yes" if (ours > 0) == (paper > 0) else "no"
 
 

@@ -433,12 +433,13 @@ def _submit_cases(spec, pdef, bike, warm, out_dir, ex, ref):
     return futures, done
 
 
-def _collect(futures, done, spec, bike, ref, out_dir, progress):
+def _collect(futures, done, spec, bike, ref, out_dir, progress, slots=0):
     """Write each case as it completes; returns the first finished warm start (for a check)."""
     pending, first_warm = set(futures), None
     failed = sum(not r.ok for r in done.values())
     while pending:
-        running = sum(f.running() for f in pending)
+        running = sum(f.running() for f in pending)  # a pool's call queue counts as running
+        running = min(running, slots) if slots else running
         progress.show(len(done), running, failed)
         fin, pending = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
         for f in fin:
@@ -495,7 +496,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, executor: Executor | None = 
                      for v in spec.all_variations()]
             return SweepOutcome(spec, out_dir, ref, cases, time.perf_counter() - t0, timings)
         futures, done = _submit_cases(spec, pdef, bike, warm, out_dir, ex, ref)
-        first = _collect(futures, done, spec, bike, ref, out_dir, bar)
+        first = _collect(futures, done, spec, bike, ref, out_dir, bar, slots)
         timings["variations_s"] = time.perf_counter() - t0
         bar.close()
         check = _check_reference(spec, pdef, bike, ref, first, ex) if check_reference else None
