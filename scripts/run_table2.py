@@ -34,6 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     outcome = run_sweep(table_only, args.out, scheduler=args.scheduler, workers=args.workers)
     timings = {"table2_wall_s": time.perf_counter() - t0, "table2": outcome.timings}
+    chk = outcome.reference_check
+    if chk is not None:
+        timings["reference_check"] = {"difference_s": chk.difference_s, "ok": chk.ok,
+                                      "iterations": chk.iterations}
     print(outcome.summary(), file=sys.stderr)
     if not args.no_fd:
         t1 = time.perf_counter()
