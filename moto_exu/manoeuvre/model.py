@@ -5,8 +5,10 @@ centres at height ``rt``. Axes and signs (SAE, as the paper's figures): x forwar
 z down; roll ``phi`` > 0 leans right, yaw rate ``r`` > 0 turns right, lateral forces > 0 push
 right, longitudinal forces > 0 drive forward. The derivation is in docs/model.md.
 
-States (time domain): u, v, r, phi, omega (= phi'), Ff, Fr, Sf, Sr.
-Controls: jFf = dFf/dt, jSf = dSf/dt, jSr = dSr/dt (their squares are the paper's penalties).
+States (time domain): u, v, r, phi, omega (= phi'), Ff, Fr, Sf, Sr, delta (steering angle).
+Controls: jdelta = d(delta)/dt, jSf = dSf/dt, jSr = dSr/dt (their squares are the paper's
+penalties). Both lateral tyre forces follow their relaxation laws, so the front force is "the
+result of steering" (the paper) and both tyres' stiffnesses act on the motion (Table 2).
 The parameters enter as a CasADi vector so that one transcribed problem serves every
 parameter variation (sweeps warm-start, sensitivities come from the same NLP).
 """
@@ -20,8 +22,8 @@ import numpy as np
 
 from moto_exu.params import GrossParameters
 
-STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Sf", "Sr")
-CONTROLS = ("jFf", "jSf", "jSr")
+STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Sf", "Sr", "delta")
+CONTROLS = ("jdelta", "jSf", "jSr")
 PARAMS = tuple(f.name for f in fields(GrossParameters))
 
 
@@ -41,6 +43,8 @@ class Scales:
     omega: float = 1.0
     force: float = 1700.0  # about m g
     jerk: float = 1.7e4  # N/s: a full-weight force change in 0.1 s
+    steer: float = 0.05  # rad
+    steer_rate: float = 0.5  # rad/s
 
 
 class GrossMotion:
@@ -75,7 +79,7 @@ class GrossMotion:
     def _build(self):
         P, X, C = self._P, self._X, self._C
         u, v, r, phi, om = X["u"], X["v"], X["r"], X["phi"], X["omega"]
-        Ff, Fr, Sf, Sr = X["Ff"], X["Fr"], X["Sf"], X["Sr"]
+        Ff, Fr, Sf, Sr, delta = X["Ff"], X["Fr"], X["Sf"], X["Sr"], X["delta"]
         m, Ix, Iy, Iz, Ixz, Ie = P["m"], P["Ix"], P["Iy"], P["Iz"], P["Ixz"], P["Ie"]
         a, b = P["p"] - P["b"], P["b"]
         e = P["h"] - P["rt"]
@@ -84,16 +88,19 @@ class GrossMotion:
         drag = 0.5 * P["rho"] * P["CdA"] * u**2
         n_tot = m * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2
         rolling = P["f_roll"] * n_tot
-        Sx = Sf + Sr - rolling  # net longitudinal ground force, N
+        # front tyre forces act in the steered wheel's frame (ground steer angle ~ delta)
+        Fxf = Sf * ca.cos(delta) - Ff * ca.sin(delta)
+        Fyf = Sf * ca.sin(delta) + Ff * ca.cos(delta)
+        Sx = Fxf + Sr - rolling  # net longitudinal ground force, N
         # Newton x, y; roll; yaw (docs/model.md), linear in [u', v', r', phi'']:
         #   m u' - m e s r'                    = R0
         #   m v' + m e c phi''                 = R1
         #   -Ixz c r' + Ix phi''               = R2
         #   -Ie s u' + Ipsi r' - Ixz c phi''   = R3,   Ipsi = Iy s^2 + Iz c^2
         R0 = Sx - drag + m * v * r + 2 * m * e * c * r * om
-        R1 = Ff + Fr - m * u * r + m * e * s * r**2 + m * e * s * om**2
-        R2 = e * s * n_tot - H * (Ff + Fr) - (Iz - Iy) * s * c * r**2 - Ie * c * u * r
-        R3 = (a * Ff - b * Fr + e * s * Sx - 2 * (Iy - Iz) * s * c * r * om
+        R1 = Fyf + Fr - m * u * r + m * e * s * r**2 + m * e * s * om**2
+        R2 = e * s * n_tot - H * (Fyf + Fr) - (Iz - Iy) * s * c * r**2 - Ie * c * u * r
+        R3 = (a * Fyf - b * Fr + e * s * Sx - 2 * (Iy - Iz) * s * c * r * om
               - Ixz * s * om**2 + Ie * c * u * om)
         # eliminate u' (row 1) and v' (row 2); Cramer on the remaining 2x2 in (r', phi'')
         k11 = Iy * s**2 + Iz * c**2 - Ie * e * s**2
@@ -105,15 +112,15 @@ class GrossMotion:
         du = (R0 + m * e * s * dr) / m
         dv = (R1 - m * e * c * dom) / m
         nf, nr = self.loads(u, phi, Sx)
+        # sideslip angles: kinematic steering (small angles), contact-point lateral speeds
         lam_r = (b * r - v) / u
+        lam_f = delta - (v + a * r) / u
         dFr = u / P["sigma_r"] * ((P["C1_r"] * lam_r + P["C2_r"] * phi) * nr - Fr)
-        xdot = ca.vertcat(du, dv, dr, om, dom, C["jFf"], dFr, C["jSf"], C["jSr"])
-        # Steering angle from the front relaxation law (kinematic, small angles).
-        lam_f = (P["sigma_f"] / u * C["jFf"] + Ff) / (P["C1_f"] * nf) - P["C2_f"] / P["C1_f"] * phi
-        delta = lam_f + (v + a * r) / u
-        out = {"Nf": nf, "Nr": nr, "delta": delta,
+        dFf = u / P["sigma_f"] * ((P["C1_f"] * lam_f + P["C2_f"] * phi) * nf - Ff)
+        xdot = ca.vertcat(du, dv, dr, om, dom, dFf, dFr, C["jSf"], C["jSr"], C["jdelta"])
+        out = {"Nf": nf, "Nr": nr, "jFf": dFf,
                "ax": (Sx - drag) / m,  # CoM longitudinal acceleration, m/s^2
-               "ay": (Ff + Fr) / m,  # CoM lateral acceleration, m/s^2
+               "ay": (Fyf + Fr) / m,  # CoM lateral acceleration, m/s^2
                "lam_f": lam_f, "lam_r": lam_r, "H": H, "du": du, "dr": dr, "dv": dv,
                "domega": dom}
         return xdot, out

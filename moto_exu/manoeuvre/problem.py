@@ -56,8 +56,9 @@ class ManoeuvreSettings:
 def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:
     xs = {"u": sc.u, "v": sc.v, "r": sc.r, "phi": sc.phi, "omega": sc.omega,
           "Ff": sc.force, "Fr": sc.force, "Sf": sc.force, "Sr": sc.force,
-          "n": 5.0, "alpha": 0.1, "t": 30.0}
-    return np.array([xs[k] for k in OCP_STATES]), np.full(len(CONTROLS), sc.jerk)
+          "delta": sc.steer, "n": 5.0, "alpha": 0.1, "t": 30.0}
+    cs = {"jdelta": sc.steer_rate, "jSf": sc.jerk, "jSr": sc.jerk}
+    return np.array([xs[k] for k in OCP_STATES]), np.array([cs[k] for k in CONTROLS])
 
 
 def track_data(track, margin: float):
@@ -91,7 +92,7 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
     P = {k: p[i] for i, k in enumerate(PARAMS + BC_PARAMS)}
     X = {k: x[i] for i, k in enumerate(OCP_STATES)}
     pm = p[:len(PARAMS)]
-    xm = x[:len(STATES)]
+    xm = x[: len(STATES)]
     xdot = model.f(xm, c, pm)
     y = dict(zip(model.output_names, ca.vertsplit(model.outputs(xm, c, pm)), strict=False))
     kappa = d[0]
@@ -148,7 +149,8 @@ def _boundary(settings, x0, xN, P, sc_x):
         g = ca.vertcat((xN[keep] - x0[keep]) / sc_x[keep], x0[i["t"]])
         return g, np.zeros(g.numel()), np.zeros(g.numel())
     init = [(x0[i["u"]] - P["u0"]) / sc_x[i["u"]], (x0[i["n"]] + P["n0"]) / sc_x[i["n"]]]
-    init += [x0[i[k]] / sc_x[i[k]] for k in ("v", "r", "phi", "omega", "Ff", "Fr", "alpha", "t")]
-    final = [xN[i[k]] / sc_x[i[k]] for k in ("v", "r", "phi", "omega", "Ff", "Fr", "alpha")]
+    straight = ("v", "r", "phi", "omega", "Ff", "Fr", "delta", "alpha")
+    init += [x0[i[k]] / sc_x[i[k]] for k in straight + ("t",)]
+    final = [xN[i[k]] / sc_x[i[k]] for k in straight]
     g = ca.vertcat(*init, *final)
     return g, np.zeros(g.numel()), np.zeros(g.numel())

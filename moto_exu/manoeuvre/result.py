@@ -19,7 +19,7 @@ COLUMNS = {
     "s": "m", "t": "s", "x": "m", "y": "m", "psi": "rad", "n": "m", "alpha": "rad",
     "u": "m/s", "v": "m/s", "r": "rad/s", "phi": "rad", "omega": "rad/s", "delta": "rad",
     "Ff": "N", "Fr": "N", "Sf": "N", "Sr": "N", "Nf": "N", "Nr": "N",
-    "ax": "m/s^2", "ay": "m/s^2", "jFf": "N/s", "jSf": "N/s", "jSr": "N/s",
+    "ax": "m/s^2", "ay": "m/s^2", "jFf": "N/s", "jSf": "N/s", "jSr": "N/s", "jdelta": "rad/s",
     "kappa": "1/m", "w_left": "m", "w_right": "m",
 }
 CSV_NAME, JSON_NAME = "manoeuvre.csv", "manoeuvre.json"

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from moto_exu import __version__
-from moto_exu.manoeuvre.model import PARAMS, param_vector
+from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, param_vector
 from moto_exu.manoeuvre.problem import OCP_STATES, ManoeuvreSettings, build_ocp
 from moto_exu.manoeuvre.qss import _roll, speed_profile, top_speed
 from moto_exu.manoeuvre.result import ManoeuvreResult
@@ -99,11 +99,14 @@ class ManoeuvreProblem:
         lam_r = (Fr / nr - g.C2_r * phi) / g.C1_r
         v = g.b * r - lam_r * u
         omega = np.gradient(phi, s) * u
+        lam_f = (Ff / g.N_f_static - g.C2_f * phi) / g.C1_f
+        delta = lam_f + (v + g.a * r) / u
         X = {"u": u, "v": v, "r": r, "phi": phi, "omega": omega, "Ff": Ff, "Fr": Fr,
+             "delta": delta,
              "Sf": np.minimum(q.Sf, 0.0), "Sr": q.Sr, "n": np.zeros_like(s),
              "alpha": np.zeros_like(s), "t": q.t}
         Xm = np.vstack([X[k] for k in OCP_STATES])
-        U = np.vstack([np.gradient(X[k], s)[1:] * u[1:] for k in ("Ff", "Sf", "Sr")])
+        U = np.vstack([np.gradient(X[k], s)[1:] * u[1:] for k in ("delta", "Sf", "Sr")])
         return self.tr.pack(Xm, U)
 
     def solve(self, bike: Motorcycle, warm: WarmStart | ManoeuvreResult | None = None
@@ -144,7 +147,7 @@ class ManoeuvreProblem:
         """Decision vector interpolated from a previous result (any mesh)."""
         s = self.tr.s_cols
         X = np.vstack([np.interp(s, res.s, getattr(res, k)) for k in OCP_STATES])
-        U = np.vstack([np.interp(s[1:], res.s, getattr(res, k)) for k in ("jFf", "jSf", "jSr")])
+        U = np.vstack([np.interp(s[1:], res.s, getattr(res, k)) for k in CONTROLS])
         return self.tr.pack(X, U)
 
     def to_result(self, w: np.ndarray, p: np.ndarray, bike: Motorcycle, meta: dict
@@ -157,13 +160,13 @@ class ManoeuvreProblem:
         Uc = np.hstack([U[:, :1], U])  # the start point takes the first point's controls
         model = GrossMotion()
         nm = len(model.output_names)
-        Y = np.array(model.outputs.map(len(s))(X[:9], Uc, np.tile(p[: len(PARAMS)][:, None],
+        Y = np.array(model.outputs.map(len(s))(X[: len(STATES)], Uc, np.tile(p[: len(PARAMS)][:, None],
                                                                len(s)))).reshape(nm, -1)
         A = {k: X[i] for i, k in enumerate(OCP_STATES)}
         A["t"] = A["t"] - A["t"][0]  # t(0) = 0 holds to IPOPT's tolerance; make it exact
         A.update({k: Y[i] for i, k in enumerate(model.output_names)
-                  if k in ("Nf", "Nr", "delta", "ax", "ay")})
-        A.update({"jFf": Uc[0], "jSf": Uc[1], "jSr": Uc[2]})
+                  if k in ("Nf", "Nr", "jFf", "ax", "ay")})
+        A.update({"jdelta": Uc[0], "jSf": Uc[1], "jSr": Uc[2]})
         tr = self.track
         psi_c = tr.heading(s)
         n_iso = -A["n"]
