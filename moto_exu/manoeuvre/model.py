@@ -64,13 +64,12 @@ class GrossMotion:
                                    ["x", "c", "p"], ["y"])
         self.output_names = tuple(self.out)
 
-    def loads(self, u, phi, Sx):
-        """Tyre loads Nf, Nr (N) from the pitch balance with the CoM's x acceleration
-        m a_Gx = Sx - drag (exact for the rigid body without pitch motion; docs/model.md)."""
+    def loads(self, u, phi, Sx, n_tot):
+        """Tyre loads Nf, Nr (N) sharing the total load ``n_tot`` (N) by the pitch balance with
+        the CoM's x acceleration m a_Gx = Sx - drag (no pitch motion; docs/model.md)."""
         P = self._P
         H = P["rt"] + (P["h"] - P["rt"]) * ca.cos(phi)
         drag = 0.5 * P["rho"] * P["CdA"] * u**2
-        n_tot = P["m"] * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2
         transfer = (H * (Sx - drag) + drag * P["h_aero"]) / P["p"]
         nf = n_tot * P["b"] / P["p"] - transfer
         nr = n_tot * (P["p"] - P["b"]) / P["p"] + transfer
@@ -111,7 +110,7 @@ class GrossMotion:
         dom = (k11 * R2 - k12 * q1) / det
         du = (R0 + m * e * s * dr) / m
         dv = (R1 - m * e * c * dom) / m
-        nf, nr = self.loads(u, phi, Sx)
+        nf, nr = self.loads(u, phi, Sx, n_tot)
         # sideslip angles: kinematic steering (small angles), contact-point lateral speeds
         lam_r = (b * r - v) / u
         lam_f = delta - (v + a * r) / u

@@ -20,6 +20,8 @@ COLUMNS = {
     "u": "m/s", "v": "m/s", "r": "rad/s", "phi": "rad", "omega": "rad/s", "delta": "rad",
     "Ff": "N", "Fr": "N", "Sf": "N", "Sr": "N", "Nf": "N", "Nr": "N",
     "ax": "m/s^2", "ay": "m/s^2", "jFf": "N/s", "jSf": "N/s", "jSr": "N/s", "jdelta": "rad/s",
+    "dv": "m/s^2", "dr": "rad/s^2", "domega": "rad/s^2",  # model derivatives v', r', phi''
+
     "kappa": "1/m", "w_left": "m", "w_right": "m",
 }
 CSV_NAME, JSON_NAME = "manoeuvre.csv", "manoeuvre.json"

@@ -165,7 +165,7 @@ class ManoeuvreProblem:
         A = {k: X[i] for i, k in enumerate(OCP_STATES)}
         A["t"] = A["t"] - A["t"][0]  # t(0) = 0 holds to IPOPT's tolerance; make it exact
         A.update({k: Y[i] for i, k in enumerate(model.output_names)
-                  if k in ("Nf", "Nr", "jFf", "ax", "ay")})
+                  if k in ("Nf", "Nr", "jFf", "ax", "ay", "dv", "dr", "domega")})
         A.update({"jdelta": Uc[0], "jSf": Uc[1], "jSr": Uc[2]})
         tr = self.track
         psi_c = tr.heading(s)
