@@ -13,7 +13,7 @@ read identical, cheap, linearly interpolated values.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -24,22 +24,46 @@ from moto_exu.params import Motorcycle
 GRID_DT = 1e-3  # s, resampling step of the drive signals (numerical, not physical)
 
 
-def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float) -> np.ndarray:
+def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float, dphi=None,
+                     dv=None, dr=None) -> np.ndarray:
     """Apparent gravity in the symmetry plane at the CoM (paper eq. A1.2), m/s^2, at times t.
 
     g* = g cos(phi) + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi).
     t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h CoM
     height, m; b_v distance of the CoM ahead of the point whose lateral velocity is v, m
     (the paper's b for v at the rear contact; 0 for v measured under the CoM).
+    dphi, dv, dr: the derivatives phi' (rad/s), v' (m/s^2), r' (rad/s^2) at the samples when
+    the manoeuvre's model provides them (a ManoeuvreResult's omega, dv, dr); each one not
+    given is taken from a not-a-knot cubic spline through the samples.
     """
     t = np.asarray(t, dtype=float)
-    sp = {k: CubicSpline(t, np.asarray(a, dtype=float)) for k, a in
-          (("v", v), ("r", r), ("phi", phi))}
-    ph, dph = sp["phi"](t), sp["phi"](t, 1)
-    rr, drr, dv = np.asarray(r, dtype=float), sp["r"](t, 1), sp["v"](t, 1)
+    ph = np.asarray(phi, dtype=float)
+    rr = np.asarray(r, dtype=float)
+
+    def deriv(given, samples):
+        if given is not None:
+            return np.asarray(given, dtype=float)
+        return CubicSpline(t, np.asarray(samples, dtype=float))(t, 1)
+
+    dph, drr, dvv = deriv(dphi, phi), deriv(dr, r), deriv(dv, v)
     sph = np.sin(ph)
     return (g * np.cos(ph) + np.asarray(u) * rr * sph - h * (dph ** 2 + rr ** 2 * sph ** 2)
-            + (dv + b_v * drr) * sph)
+            + (dvv + b_v * drr) * sph)
+
+
+def model_derivatives(man) -> dict:
+    """The manoeuvre model's own phi', v', r' (``omega``, ``dv``, ``dr`` arrays) as keywords
+    of :func:`apparent_gravity`, for those the manoeuvre carries (a ManoeuvreResult carries all
+    three); the others are left to the splines."""
+    out = {}
+    for key, name in (("dphi", "omega"), ("dv", "dv"), ("dr", "dr")):
+        try:
+            val = getattr(man, name)
+        except AttributeError:
+            continue
+        if val is not None:
+            out[key] = np.asarray(val, dtype=float)
+    return out
 
 
 @dataclass(frozen=True)
@@ -85,7 +109,8 @@ class Drive:
             raise ValueError(f"v_at must be 'com' or 'rear_contact', got {v_at!r}")
         t = np.asarray(man.t, dtype=float)
         gs = apparent_gravity(t, man.u, man.v, man.r, man.phi, g=bike.gross.g, h=bike.gross.h,
-                              b_v=bike.gross.b if v_at == "rear_contact" else 0.0)
+                              b_v=bike.gross.b if v_at == "rear_contact" else 0.0,
+                              **model_derivatives(man))
         n = max(int(math.ceil((t[-1] - t[0]) / GRID_DT)), 1)
         tg = t[0] + np.arange(n + 1) * ((t[-1] - t[0]) / n)
         dt = float(tg[1] - tg[0])
@@ -101,14 +126,26 @@ class Drive:
                    uni(np.interp(tg, t, man.Sr)), uni(np.interp(tg, t, s)))
 
 
+LOAD_MARGIN = 0.05  # 1, share of the in-plane total load each wheel keeps (the manoeuvre's 5 %)
+
+
 @dataclass(frozen=True)
 class SpeedController:
     """PD on the travelled distance (its D term is the speed error) plus the manoeuvre's
-    longitudinal forces as feed-forward. Positive demand: chain tension; negative: brakes.
+    longitudinal forces as feed-forward, limited like a rider who keeps both wheels on the
+    ground. Positive demand: chain tension; negative: brakes.
 
     Demand F = Sf(t) + Sr(t) + m (kp e_x + kd e_u), N, with e_x = x_ref - distance (m) and
-    e_u = u_ref - speed (m/s). F >= 0 gives Tc = F R_r / r_c. F < 0 gives brake couples
-    split as the manoeuvre's Sf/(Sf + Sr) while it brakes, else as the static front share b/p.
+    e_u = u_ref - speed (m/s), then held inside the load guard [F_min, F_max] of
+    :meth:`limits` (the in-plane quasi-static stoppie and wheelie limits at the current g*).
+    F >= 0 gives Tc = F R_r / r_c. F < 0 gives brake couples split as the manoeuvre's
+    Sf/(Sf + Sr) while it brakes, else as the static front share b/p.
+
+    Why the guard: the manoeuvre brakes at the gross model's stoppie limit and accelerates at
+    its wheelie limit, both computed with the total load m g; the in-plane model carries
+    m g*, and g* falls well below its quasi-steady value in roll transients (down to about
+    4 m/s^2 at 3 rad/s of roll rate). The unguarded feed-forward then asks for more
+    longitudinal force than the in-plane loads allow and the motorcycle flips.
     """
 
     m: float  # kg
@@ -118,28 +155,83 @@ class SpeedController:
     R_r: float  # m
     r_c: float  # m
     static_front_share: float  # 1
+    # load guard (quasi-static in-plane pitch balance); load_margin <= 0 disables it
+    b: float = 0.0  # m, CoM ahead of the rear contact
+    h: float = 0.0  # m, CoM height
+    p: float = 1.0  # m, wheelbase
+    h_aero: float = 0.0  # m, height of the drag centre (at x = b)
+    half_rho_CdA: float = 0.0  # kg/m, drag D = half_rho_CdA u^2
+    half_rho_CzA: float = 0.0  # kg/m, lift L = half_rho_CzA u^2
+    load_margin: float = 0.0  # 1, minimum load of each wheel as a share of m g* - L
 
     @classmethod
-    def for_bike(cls, bike: Motorcycle) -> SpeedController:
-        """Controller with the bike's gains and geometry."""
+    def for_bike(cls, bike: Motorcycle, load_margin: float = LOAD_MARGIN) -> SpeedController:
+        """Controller with the bike's gains and geometry; ``load_margin``: see :meth:`limits`
+        (0 turns the guard off)."""
         ip, gp = bike.inplane, bike.gross
-        return cls(ip.mass, ip.ctrl_kp, ip.ctrl_kd, gp.R_f, gp.R_r, ip.r_c, gp.b / gp.p)
+        return cls(ip.mass, ip.ctrl_kp, ip.ctrl_kd, gp.R_f, gp.R_r, ip.r_c, gp.b / gp.p,
+                   gp.b, gp.h, gp.p, gp.h_aero, 0.5 * gp.rho * gp.CdA, 0.5 * gp.rho * gp.CzA,
+                   load_margin)
 
     def demand(self, drive: Drive, t: float, distance: float, speed: float) -> float:
-        """Longitudinal force demand, N (distance since t0 in m, speed in m/s)."""
+        """Longitudinal force demand before the load guard, N (distance since t0 in m,
+        speed in m/s)."""
         ff = drive.Sf(t) + drive.Sr(t)
         return ff + self.m * (self.kp * (drive.x_ref(t) - distance)
                               + self.kd * (drive.u(t) - speed))
 
-    def controls(self, drive: Drive, t: float, distance: float, speed: float) -> Controls:
-        """Chain tension and brake demands at time t (s)."""
-        F = self.demand(drive, t, distance, speed)
+    def limits(self, g_star: float, speed: float) -> tuple[float, float]:
+        """(F_min, F_max), N: the total tyre force that keeps the rear (braking) and the front
+        (accelerating) load at ``load_margin`` of N = m g* - L in the quasi-static in-plane
+        pitch balance, at apparent gravity g_star (m/s^2) and forward speed (m/s).
+
+        Moments about a contact, drag D and lift L at (b, h_aero), inertia m a = F - D at
+        the CoM (b, h): Nf p = N b - F h - D (h_aero - h), Nr = N - Nf. Without the guard
+        (load_margin <= 0): (-inf, inf).
+        """
+        if self.load_margin <= 0.0:
+            return -math.inf, math.inf
+        D, L = self.half_rho_CdA * speed * speed, self.half_rho_CzA * speed * speed
+        N = self.m * g_star - L
+        n_min, tilt = self.load_margin * N * self.p, D * (self.h_aero - self.h)
+        return ((n_min - N * (self.p - self.b) - tilt) / self.h,
+                (N * self.b - tilt - n_min) / self.h)
+
+    def guarded_demand(self, drive: Drive, t: float, distance: float, speed: float,
+                       geometry=None) -> float:
+        """The demand held inside :meth:`limits` at the drive's g*(t), N; ``geometry``:
+        the current (b, h, p) of :func:`com_geometry` (None: the design ride's)."""
+        c = self if geometry is None else replace(self, b=geometry[0], h=geometry[1],
+                                                  p=geometry[2])
+        lo, hi = c.limits(drive.g_star(t), speed)
+        return min(max(self.demand(drive, t, distance, speed), lo), hi)
+
+    def controls(self, drive: Drive, t: float, distance: float, speed: float,
+                 geometry=None) -> Controls:
+        """Chain tension and brake demands at time t (s); ``geometry`` as in
+        :meth:`guarded_demand`."""
+        F = self.guarded_demand(drive, t, distance, speed, geometry)
         if F >= 0.0:
             return Controls(F * self.R_r / self.r_c, 0.0, 0.0)
         sf, sr = drive.Sf(t), drive.Sr(t)
         share = (min(max(sf / (sf + sr), 0.0), 1.0) if sf + sr < 0.0
                  else self.static_front_share)
         return Controls(0.0, -F * share * self.R_f, -F * (1.0 - share) * self.R_r)
+
+
+def com_geometry(bike: Motorcycle, q) -> tuple[float, float, float]:
+    """(b, h, p), m, of the in-plane state q (natural coordinates): the whole CoM's distance
+    ahead of the rear contact and height above the ground, and the contacts' distance (the
+    gross model's b, h, p for the deformed motorcycle: dive moves the CoM forward)."""
+    ip = bike.inplane
+    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = (float(v) for v in q)
+    gx2, gy2 = x2 + ip.com_a * c2 - ip.com_b * s2, y2 + ip.com_a * s2 + ip.com_b * c2
+    xi = ip.xi3
+    gx3, gy3 = x2 + xi * (x1 - x2), y2 + xi * (y1 - y2)
+    m = ip.mass
+    xg = (ip.m1 * x1 + ip.m2 * gx2 + ip.m3 * gx3 + ip.m4 * x4) / m
+    yg = (ip.m1 * y1 + ip.m2 * gy2 + ip.m3 * gy3 + ip.m4 * y4) / m
+    return xg - x1, yg, x4 - x1
 
 
 # ---------------------------------------------------------------- synthetic manoeuvres

@@ -46,10 +46,10 @@ import numpy as np
 from exudyn import itemInterface as ei
 
 from moto_exu.inplane import forces
-from moto_exu.inplane.drive import Drive, SpeedController
+from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
 from moto_exu.inplane.forces import Controls, LoadSet
 from moto_exu.inplane.handwritten import Model, configuration, constraints, trim
-from moto_exu.inplane.result import InplaneResult
+from moto_exu.inplane.result import Q_COLUMNS, InplaneResult
 from moto_exu.params import Motorcycle
 
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
@@ -300,11 +300,12 @@ class Inputs:
         """Manoeuvre arc length at time t, m (0 without a drive)."""
         return self.drive.s(t) if self.drive else 0.0
 
-    def controls(self, t: float, x2: float, u: float) -> Controls:
-        """Controls at time t for the pivot at x2 (m) moving at u (m/s)."""
+    def controls(self, t: float, x2: float, u: float, geometry=None) -> Controls:
+        """Controls at time t for the pivot at x2 (m) moving at u (m/s); ``geometry``: the
+        state's (b, h, p) for the controller's load guard (drive.com_geometry)."""
         if self.controller is None:
             return self.controls_const
-        return self.controller.controls(self.drive, t, x2 - self.x2_0, u)
+        return self.controller.controls(self.drive, t, x2 - self.x2_0, u, geometry)
 
 
 def _elastic_tangent(stroke: float, k, preload, travel, k_stop, prog) -> tuple[float, float]:
@@ -382,6 +383,7 @@ class StepUpdater:
         self.count = 0
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
+        self.qrows: list[tuple[float, ...]] = []
         self._last = {}  # last values written, to skip unchanged writes
         self.tyre = _TyreConstants.of(model.bike)
         # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
@@ -408,7 +410,9 @@ class StepUpdater:
         q, qd = natural_coordinates(m.bike, pos, vel)
         acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
         a2 = self._pivot_acceleration(pos, vel, acc)
-        c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt)
+        q_end = q + qd * dt  # the guard's geometry at the step's end (slow: first order)
+        c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt,
+                              com_geometry(m.bike, q_end))
         ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt), road=self.inp.road)
         if record:
             if self.count % self.every == 0:
@@ -563,7 +567,7 @@ class StepUpdater:
         the controls at t, through the same laws.
         """
         inp, bike = self.inp, self.m.bike
-        c = inp.controls(t, q[3], qd[3])
+        c = inp.controls(t, q[3], qd[3], com_geometry(bike, q))
         if ls is None:
             ls = forces.applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road)
         kin, gp, v_reg = ls.kin, bike.gross, bike.inplane.v_reg
@@ -574,6 +578,9 @@ class StepUpdater:
                           kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, tau_f, tau_r,
                           qd[3], inp.u_ref(t), inp.g_star(t),
                           float(np.max(np.abs(constraints(bike, q))))))
+        xr = inp.drive.x_ref(t) if inp.drive else 0.0  # stored x relative to x_ref (result.py)
+        self.qrows.append(tuple(float(v) - (xr if i in (0, 3, 7) else 0.0)
+                                for i, v in enumerate(q)))
 
 
 OUTPUTS = ("t", "s", "stroke_f", "stroke_r", "arm_angle", "pitch", "Nf", "Nr", "Sf", "Sr", "Tc",
@@ -721,8 +728,10 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
 
 
 def _result(upd: StepUpdater, meta: dict) -> InplaneResult:
-    data = np.array(upd.rows)
-    return InplaneResult({name: data[:, i] for i, name in enumerate(OUTPUTS)}, meta)
+    data, qd = np.array(upd.rows), np.array(upd.qrows)
+    arrays = {name: data[:, i] for i, name in enumerate(OUTPUTS)}
+    arrays.update({name: qd[:, i] for i, name in enumerate(Q_COLUMNS)})
+    return InplaneResult(arrays, meta)
 
 
 def simulate_free_exudyn(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,

@@ -21,9 +21,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
-from moto_exu.inplane.drive import Drive, SpeedController
+from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
 from moto_exu.inplane.forces import Controls, LoadSet, applied_loads, elastic_energy
-from moto_exu.inplane.result import InplaneResult
+from moto_exu.inplane.result import Q_COLUMNS, InplaneResult
 from moto_exu.params import Motorcycle
 
 IX = np.array([0, 3, 7])  # indices of the x coordinates
@@ -266,14 +266,15 @@ class _Inputs:
 
     def loads(self, bike: Motorcycle, t: float, q, qd) -> LoadSet:
         """All applied loads at time t for the stored state (x relative to x_ref)."""
-        return applied_loads(bike, q, qd, self.controls(t, q[3], qd[3]), self.g_star(t),
+        return applied_loads(bike, q, qd, self.controls(t, q, qd[3], bike), self.g_star(t),
                              road=self.road, x_offset=self.x_ref(t))
 
-    def controls(self, t: float, xi2: float, u: float) -> Controls:
+    def controls(self, t: float, q, u: float, bike: Motorcycle) -> Controls:
+        """Controls at time t for the state q (x relative to x_ref) moving at u (m/s)."""
         if self.controller is None:
             return self.controls_const
-        dist = self.drive.x_ref(t) + xi2 - self.x2_0
-        return self.controller.controls(self.drive, t, dist, u)
+        dist = self.drive.x_ref(t) + q[3] - self.x2_0
+        return self.controller.controls(self.drive, t, dist, u, com_geometry(bike, q))
 
 
 def _rhs(model: Model, inp: _Inputs):
@@ -311,15 +312,21 @@ def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
 
 
 def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
-                         variant: str = "reference", v_at: str = "com", rtol: float = 1e-7,
+                         variant: str | None = None, v_at: str = "com", rtol: float = 1e-7,
                          atol: float = 1e-9, method: str = "RK45", road=None) -> InplaneResult:
     """Follow a manoeuvre's speed with the PD controller under its apparent gravity.
 
-    ``bike`` carries any variant already (``variant`` is only recorded); ``v_at``: see
+    ``variant``: a Fig. 9 design variant APPLIED here to ``bike`` (None: ``bike`` as given;
+    same meaning as in ``simulate_exudyn`` and ``engines.simulate``: do not pass a bike that
+    already carries it); ``v_at``: see
     :meth:`Drive.from_manoeuvre`. Starts from the trimmed state at the manoeuvre's initial
     speed (on flat ground: put a ``road`` feature after the start). Output every ``dt_out`` s.
     """
+    from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
+
     wall = time.perf_counter()
+    if variant is not None:
+        bike = apply_variant(bike, variant)
     model = Model.build(bike)
     drive = Drive.from_manoeuvre(bike, manoeuvre, v_at=v_at)
     ctrl = SpeedController.for_bike(bike)
@@ -329,7 +336,7 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     n = max(int(round((drive.t1 - drive.t0) / dt_out)), 1)
     t = np.linspace(drive.t0, drive.t1, n + 1)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol)
-    meta = {"engine": "handwritten", "variant": variant, "method": method, "rtol": rtol,
+    meta = {"engine": "handwritten", "variant": variant or "reference", "method": method, "rtol": rtol,
             "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),
             "bike": bike.identity(), "v_at": v_at}
     res = _collect(model, inp, sol.t, sol.y[:10].T, sol.y[10:].T)
@@ -353,4 +360,5 @@ def _collect(model: Model, inp: _Inputs, t, q, qd) -> InplaneResult:
     arrays = {"t": np.asarray(t, float),
               "s": np.array([inp.drive.s(tk) for tk in t]) if inp.drive else np.zeros(len(t))}
     arrays.update({name: data[:, i] for i, name in enumerate(cols)})
+    arrays.update({name: np.array(q[:, i], dtype=float) for i, name in enumerate(Q_COLUMNS)})
     return InplaneResult(arrays, {})

@@ -27,7 +27,12 @@ COLUMNS = {
     "u_target": "m/s",
     "g_star": "m/s^2",
     "constraint_error": "1",  # max |constraint residual| (m^2, m or 1)
+    # the ten natural coordinates (forces.COORDS); x relative to the target position x_ref(t)
+    # (distance the manoeuvre covered since t0; the pivot starts at x2 = 0), y above the ground
+    "x1": "m", "y1": "m", "theta1": "rad", "x2": "m", "y2": "m", "c2": "1", "s2": "1",
+    "x4": "m", "y4": "m", "theta4": "rad",
 }
+Q_COLUMNS = ("x1", "y1", "theta1", "x2", "y2", "c2", "s2", "x4", "y4", "theta4")
 CSV_NAME, JSON_NAME = "inplane.csv", "inplane.json"
 
 
