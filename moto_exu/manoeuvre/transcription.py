@@ -10,6 +10,10 @@ constant controls would cap lap-time convergence at second order). Radau colloca
 stiffly accurate (L-stable), suits the fast tyre-relaxation modes (sigma/u of a few ms), and
 has order 2d-1 at the mesh points for smooth solutions.
 
+The NLP is an MX graph of the OCP's SX functions mapped over the mesh points: it builds in
+under a second (a flat SX graph took 7 s for the Mugello part and 19 s for the simple
+circuit) and evaluates almost as fast.
+
 Every decision variable is scaled by a typical magnitude declared with it
 (``x = x_scale * w``) and every dynamics residual by the same scale.
 """
@@ -107,9 +111,9 @@ class Transcription:
 
     def _build(self) -> None:
         o, d, N = self.ocp, self.degree, self.N
-        Ws = ca.SX.sym("wx", self.nx, self.n_cols)
-        Wc = ca.SX.sym("wc", self.nc, N * d)
-        p = ca.SX.sym("p", o.n_p)
+        Ws = ca.MX.sym("wx", self.nx, self.n_cols)
+        Wc = ca.MX.sym("wc", self.nc, N * d)
+        p = ca.MX.sym("p", o.n_p)
         xs = ca.DM(o.x_scale)
         X = Ws * ca.repmat(xs, 1, self.n_cols)
         U = Wc * ca.repmat(ca.DM(o.c_scale), 1, N * d)
