@@ -336,8 +336,8 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     n = max(int(round((drive.t1 - drive.t0) / dt_out)), 1)
     t = np.linspace(drive.t0, drive.t1, n + 1)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol)
-    meta = {"engine": "handwritten", "variant": variant or "reference", "method": method, "rtol": rtol,
-            "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),
+    meta = {"engine": "handwritten", "variant": variant or "reference", "method": method,
+            "rtol": rtol, "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),
             "bike": bike.identity(), "v_at": v_at}
     res = _collect(model, inp, sol.t, sol.y[:10].T, sol.y[10:].T)
     res.meta.update(meta, g_star_range=[float(res.g_star.min()), float(res.g_star.max())],
