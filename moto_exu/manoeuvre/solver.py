@@ -39,6 +39,11 @@ class WarmStart:
     lam_w: np.ndarray
 
 
+# Warm starts from a neighbouring solution: start at its primal and dual point with a small
+# barrier parameter (measured in docs/sweeps.md: smaller bound pushes help 1 % steps but slow
+# 10 % changes).
+IPOPT_WARM = {"warm_start_init_point": "yes", "mu_init": 1e-4}
+
 IPOPT_DEFAULTS = {
     "tol": 1e-8, "constr_viol_tol": 1e-8, "acceptable_iter": 0, "max_iter": 1000,
     "mu_strategy": "adaptive", "linear_solver": "mumps", "nlp_scaling_method": "gradient-based",
@@ -56,11 +61,21 @@ class ManoeuvreProblem:
         self.mesh = np.linspace(0.0, track.length, n_int + 1)
         self.ocp = build_ocp(track, settings)
         self.tr = Transcription(self.ocp, self.mesh, settings.degree)
-        opts = {**IPOPT_DEFAULTS, "print_level": 5 if verbose else 0, **(ipopt or {})}
-        self.solver = ca.nlpsol("manoeuvre", "ipopt", self.tr.nlp,
-                                {"ipopt": opts, "print_time": False})
+        self._opts = {**IPOPT_DEFAULTS, "print_level": 5 if verbose else 0, **(ipopt or {})}
+        self.solver = self._nlpsol(self._opts)
+        self._warm_solver = None
         self.verbose = verbose
         self.last_warm: WarmStart | None = None
+
+    def _nlpsol(self, opts: dict):
+        return ca.nlpsol("manoeuvre", "ipopt", self.tr.nlp, {"ipopt": opts, "print_time": False})
+
+    @property
+    def warm_solver(self):
+        """The same NLP with IPOPT's warm-start options (built on first use)."""
+        if self._warm_solver is None:
+            self._warm_solver = self._nlpsol({**IPOPT_WARM, **self._opts})
+        return self._warm_solver
 
     @property
     def size(self) -> dict:
@@ -124,10 +139,11 @@ class ManoeuvreProblem:
             args["x0"] = self.guess_from_result(warm)
         else:
             args["x0"] = self.initial_guess(bike)
+        solver = self.warm_solver if isinstance(warm, WarmStart) else self.solver
         t0 = time.perf_counter()
-        sol = self.solver(**args)
+        sol = solver(**args)
         wall = time.perf_counter() - t0
-        stats = self.solver.stats()
+        stats = solver.stats()
         w = np.array(sol["x"]).ravel()
         viol = self.tr.violation(w, p)
         status = stats["return_status"]
@@ -160,8 +176,8 @@ class ManoeuvreProblem:
         Uc = np.hstack([U[:, :1], U])  # the start point takes the first point's controls
         model = GrossMotion()
         nm = len(model.output_names)
-        Y = np.array(model.outputs.map(len(s))(X[: len(STATES)], Uc, np.tile(p[: len(PARAMS)][:, None],
-                                                               len(s)))).reshape(nm, -1)
+        pm = np.tile(p[: len(PARAMS)][:, None], len(s))
+        Y = np.array(model.outputs.map(len(s))(X[: len(STATES)], Uc, pm)).reshape(nm, -1)
         A = {k: X[i] for i, k in enumerate(OCP_STATES)}
         A["t"] = A["t"] - A["t"][0]  # t(0) = 0 holds to IPOPT's tolerance; make it exact
         A.update({k: Y[i] for i, k in enumerate(model.output_names)

@@ -42,12 +42,13 @@ from pathlib import Path
 from typing import Any
 
 from moto_exu.manoeuvre.problem import ManoeuvreSettings
+from moto_exu.manoeuvre.solver import IPOPT_WARM
 from moto_exu.params import Motorcycle, ParameterError, load_bike
 
 #: IPOPT options of the warm-started variation solves: start from the given primal and dual
 #: point with a small barrier parameter. Tighter bound pushes (1e-9) are faster for +-1 %
 #: changes but much slower for +-10 % ones (measurements in docs/sweeps.md).
-WARM_IPOPT = {"warm_start_init_point": "yes", "mu_init": 1e-4}
+WARM_IPOPT = dict(IPOPT_WARM)  # one source of truth: moto_exu.manoeuvre.solver
 
 
 @dataclass(frozen=True)
