@@ -17,7 +17,7 @@ from moto_exu.sweep.run import RECORD, case_dir
 SETTINGS = ManoeuvreSettings(mesh_step=6.0, u0=70.0)
 TWO = (Variation("h +10%", "gross.h", relative=0.10, paper_difference_s=-0.010),
        Variation("m -10%", "gross.m", relative=-0.10, paper_difference_s=-0.187))
-FAIL = Variation("m +30% (max_iter 3)", "gross.m", relative=0.30, ipopt={"max_iter": 3})
+FAIL = Variation("fa -90% (infeasible)", "gross.fa", relative=-0.90)
 
 
 def short_spec(variations=TWO, sensitivity=None) -> SweepSpec:
@@ -67,11 +67,11 @@ def test_dask_local_cluster_gives_identical_numbers(by_processes, tmp_path):
 def test_failed_variation_is_reported_and_others_finish(full):
     bad = [c for c in full.cases if not c.ok]
     assert [c.label for c in bad] == [FAIL.label]
-    assert bad[0].status == "Maximum_Iterations_Exceeded"
+    assert bad[0].status == "Infeasible_Problem_Detected"
     assert full.exit_code == 1 and "1 failed" in full.summary()
     assert sum(c.ok for c in full.cases) == len(full.cases) - 1
     rec = json.loads((case_dir(full.out_dir, FAIL.label) / RECORD).read_text())
-    assert rec["ok"] is False and rec["status"] == "Maximum_Iterations_Exceeded"
+    assert rec["ok"] is False and rec["status"] == "Infeasible_Problem_Detected"
 
 
 def test_warm_started_reference_reproduces_cold_reference(full):
@@ -118,7 +118,7 @@ def test_reports(full):
     rows = list(csv.DictReader(paths["csv"].open()))
     assert [r["case"] for r in rows[:2]] == ["h +10%", "m -10%"]
     md = paths["markdown"].read_text()
-    assert "| h +10% | +10% |" in md and "FAILED: Maximum_Iterations_Exceeded" in md
+    assert "| h +10% | +10% |" in md and "FAILED: Infeasible_Problem_Detected" in md
     assert paths["chart"].stat().st_size > 1000
     assert "gross.h" in paths["sensitivity"].read_text()
     assert json.loads(paths["outcome"].read_text())["exit_code"] == 1

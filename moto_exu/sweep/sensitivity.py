@@ -24,7 +24,7 @@ from moto_exu.manoeuvre.model import PARAMS
 
 def lagrangian_gradient(nlp: dict) -> ca.Function:
     """CasADi function ``(w, p, lam_g) -> dL/dp`` of the NLP's Lagrangian f + lam_g' g."""
-    lam = ca.SX.sym("lam_g", nlp["g"].numel())
+    lam = type(nlp["g"]).sym("lam_g", nlp["g"].numel())  # SX or MX, as the NLP
     lag = nlp["f"] + ca.dot(lam, nlp["g"])
     return ca.Function("dLdp", [nlp["x"], nlp["p"], lam], [ca.gradient(lag, nlp["p"])],
                        ["w", "p", "lam_g"], ["dLdp"])
