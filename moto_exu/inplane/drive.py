@@ -29,8 +29,8 @@ def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float, dphi=No
     """Apparent gravity in the symmetry plane at the CoM (paper eq. A1.2), m/s^2, at times t.
 
     g* = g cos(phi) + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi).
-    t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h CoM
-    height, m; b_v distance of the CoM ahead of the point whose lateral velocity is v, m
+    t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h the
+    CoM's height above the roll axis, m (CoM height for thin tyres); b_v distance of the CoM ahead of the point whose lateral velocity is v, m
     (the paper's b for v at the rear contact; 0 for v measured under the CoM).
     dphi, dv, dr: the derivatives phi' (rad/s), v' (m/s^2), r' (rad/s^2) at the samples when
     the manoeuvre's model provides them (a ManoeuvreResult's omega, dv, dr); each one not
@@ -108,7 +108,10 @@ class Drive:
         if v_at not in ("com", "rear_contact"):
             raise ValueError(f"v_at must be 'com' or 'rear_contact', got {v_at!r}")
         t = np.asarray(man.t, dtype=float)
-        gs = apparent_gravity(t, man.u, man.v, man.r, man.phi, g=bike.gross.g, h=bike.gross.h,
+        # the gross model rolls about the crown-centre line at height rt: the CoM's distance
+        # from that axis, h - rt, is the paper's h of A1.2 (thin tyres: rt = 0)
+        gs = apparent_gravity(t, man.u, man.v, man.r, man.phi, g=bike.gross.g,
+                              h=bike.gross.h - bike.gross.rt,
                               b_v=bike.gross.b if v_at == "rear_contact" else 0.0,
                               **model_derivatives(man))
         n = max(int(math.ceil((t[-1] - t[0]) / GRID_DT)), 1)
