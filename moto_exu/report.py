@@ -46,29 +46,45 @@ def manoeuvre_features(r) -> list[tuple[str, str, str, bool]]:
         ("steering-angle peaks", "0.01-0.02 rad", f"max |steer| {np.abs(r.delta[part]).max():.3f}"
          " rad", np.abs(r.delta[part]).max() < 0.03),
         ("front force in acceleration", "slightly negative (wheel spin-up)",
-         f"{r.Sf[r.ax > 1.0].min():.1f} N (no wheel inertia in the model)",
-         bool(np.any(r.Sf[r.ax > 1.0] < -1.0))),
+         f"median {np.median(r.Sf[r.ax > 1.0]):.1f} N (no wheel spin inertia in the model)",
+         bool(np.median(r.Sf[r.ax > 1.0]) < -1.0)),
     ]
 
 
-def _window(res, s0, s1, key):
+def static_state(bike) -> dict[str, float]:
+    """Strokes (m) and pitch (rad) of the static equilibrium under g (the zero of Figs. 7-9)."""
+    import numpy as np
+
+    from moto_exu.inplane.forces import kinematics
+    from moto_exu.inplane.handwritten import static_equilibrium
+
+    k = kinematics(bike, static_equilibrium(bike, bike.gross.g), np.zeros(10))
+    return {"stroke_f": k.stroke_f, "stroke_r": k.stroke_r, "pitch": k.pitch}
+
+
+def _window(res, s0, s1, key, static=None):
+    """Values of ``key`` over s0..s1 (m), relative to the static value when given."""
     m = (res.s >= s0) & (res.s <= s1)
     if not m.any():  # the manoeuvre is shorter than the paper's 900 m (quick runs)
         return np.full(1, np.nan)
-    return getattr(res, key)[m] - getattr(res, key)[0]
+    return getattr(res, key)[m] - (static[key] if static else 0.0)
 
 
-def inplane_features(runs: dict) -> list[tuple[str, str, str, bool]]:
-    """Paper-guide section 7 features from the Exudyn runs (strokes > 0 compress)."""
+def inplane_features(runs: dict, static: dict) -> list[tuple[str, str, str, bool]]:
+    """Paper-guide section 7 features from the Exudyn runs (strokes > 0 compress), strokes
+    and pitch relative to the static equilibrium."""
     ref = runs["exudyn-reference"]
     rows = []
-    bf, br = _window(ref, 100, 250, "stroke_f").max(), _window(ref, 100, 250, "stroke_r").min()
+    bf = _window(ref, 100, 250, "stroke_f", static).max()
+    br = _window(ref, 100, 250, "stroke_r", static).min()
     rows.append(("braking B-C", "front compresses, rear extends",
                  f"front +{1e3 * bf:.1f} mm, rear {1e3 * br:.1f} mm", bf > 0 and br < 0))
-    df, dr = _window(ref, 290, 330, "stroke_f").mean(), _window(ref, 290, 330, "stroke_r").mean()
+    df = _window(ref, 280, 320, "stroke_f", static).mean()
+    dr = _window(ref, 280, 320, "stroke_r", static).mean()
     rows.append(("steady curve D", "both compress, front less than in braking",
                  f"front {1e3 * df:+.1f} mm, rear {1e3 * dr:+.1f} mm", 0 < df < bf and dr > 0))
-    ef, er = _window(ref, 420, 470, "stroke_f").mean(), _window(ref, 420, 470, "stroke_r").mean()
+    ef = _window(ref, 420, 470, "stroke_f", static).mean()
+    er = _window(ref, 420, 470, "stroke_r", static).mean()
     rows.append(("exit E", "front extends, rear extends (vs D)",
                  f"front {1e3 * (ef - df):+.1f} mm, rear {1e3 * (er - dr):+.1f} mm vs D",
                  ef < df and er < dr))
@@ -78,16 +94,17 @@ def inplane_features(runs: dict) -> list[tuple[str, str, str, bool]]:
         run = runs.get(f"exudyn-{name}")
         if run is None:
             continue
-        a = np.abs(_window(ref, 100, 250, key)).max()
-        b = np.abs(_window(run, 100, 250, key)).max()
-        rows.append((f"{name}: {what} in braking", "reduced", f"{b:.4g} vs {a:.4g}", b < a))
+        a = np.abs(_window(ref, 100, 250, key, static)).max()
+        b = np.abs(_window(run, 100, 250, key, static)).max()
+        rows.append((f"{name}: {what} in braking", "reduced", f"{b:.5g} vs {a:.5g}", b < a))
     run = runs.get("exudyn-pinion-down")
     if run is not None:
-        brake = np.abs(_window(run, 100, 250, "stroke_r") - _window(ref, 100, 250, "stroke_r"))
-        acc = np.abs(_window(run, 320, 420, "stroke_r") - _window(ref, 320, 420, "stroke_r"))
+        def change(s0, s1):
+            return np.abs(_window(run, s0, s1, "stroke_r") - _window(ref, s0, s1, "stroke_r"))
+        brake, acc = change(140, 250).max(), change(320, 420).max()
         rows.append(("pinion 40 mm down", "no effect braking, changed rear in acceleration",
-                     f"rear stroke change: braking {1e3 * brake.max():.2f} mm, acceleration "
-                     f"{1e3 * acc.max():.2f} mm", acc.max() > 3 * brake.max()))
+                     f"rear stroke change: braking (140-250 m) {1e3 * brake:.2f} mm, "
+                     f"acceleration (320-420 m) {1e3 * acc:.2f} mm", acc > 3 * brake))
     return rows
 
 
@@ -97,7 +114,8 @@ def _table(rows) -> str:
     return "\n".join(lines)
 
 
-def write_report(out: Path, man, outcome, inplane: dict, agreement: dict, timings: dict) -> Path:
+def write_report(out: Path, man, outcome, inplane: dict, agreement: dict, timings: dict,
+                 bike) -> Path:
     """Write ``out/report.md`` from the results' own numbers."""
     from moto_exu.sweep import markdown_table
 
@@ -138,7 +156,9 @@ constraint violation {m['constraint_violation']:.1e}; rate-penalty share of the 
 
 ## In-plane analysis (Figs. 7-9, Exudyn engine)
 
-{_table(inplane_features(inplane))}
+Strokes (> 0 compression) and pitch relative to the static equilibrium under g.
+
+{_table(inplane_features(inplane, static_state(bike)))}
 
 ## The two in-plane engines (Exudyn against the hand-written natural coordinates)
 

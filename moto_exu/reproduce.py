@@ -154,7 +154,10 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
 
     agreement = engine_agreement(inplane["exudyn-reference"], inplane["handwritten-reference"])
     timings["total"] = time.perf_counter() - t0
-    report = write_report(out, man, outcome, inplane, agreement, timings)
+    from moto_exu.params import load_bike
+
+    report = write_report(out, man, outcome, inplane, agreement, timings,
+                          load_bike(man.meta["bike"]["name"]))
     _log(f"report: {report}", t0)
     print(f"lap time {man.lap_time:.3f} s (paper {PAPER_LAP_S} s); "
           f"sweep {outcome.summary()}; engines agree: "
