@@ -30,8 +30,9 @@ def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float, dphi=No
 
     g* = g cos(phi) + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi).
     t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h the
-    CoM's height above the roll axis, m (CoM height for thin tyres); b_v distance of the CoM ahead of the point whose lateral velocity is v, m
-    (the paper's b for v at the rear contact; 0 for v measured under the CoM).
+    CoM's height above the roll axis, m (CoM height for thin tyres); b_v distance of the CoM
+    ahead of the point whose lateral velocity is v, m (the paper's b for v at the rear
+    contact; 0 for v measured under the CoM).
     dphi, dv, dr: the derivatives phi' (rad/s), v' (m/s^2), r' (rad/s^2) at the samples when
     the manoeuvre's model provides them (a ManoeuvreResult's omega, dv, dr); each one not
     given is taken from a not-a-knot cubic spline through the samples.

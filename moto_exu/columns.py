@@ -1,0 +1,93 @@
+"""Results as plain data: named arrays plus metadata, saved as CSV (full precision) and JSON.
+
+Both result types (the manoeuvre's and the in-plane analysis') are ``ColumnResult``s; each
+subclass names its files and its column units.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+
+
+@dataclass
+class ColumnResult:
+    """Named arrays (also reachable as attributes) and a metadata dict."""
+
+    arrays: dict[str, np.ndarray]
+    meta: dict = field(default_factory=dict)
+
+    COLUMNS: ClassVar[dict[str, str]] = {}  # name -> unit
+    CSV_NAME: ClassVar[str] = "result.csv"
+    JSON_NAME: ClassVar[str] = "result.json"
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        arrays = self.__dict__.get("arrays", {})
+        if name in arrays:
+            return arrays[name]
+        raise AttributeError(name)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, type(self)):
+            return NotImplemented
+        return (self.arrays.keys() == other.arrays.keys()
+                and all(np.array_equal(self.arrays[k], other.arrays[k]) for k in self.arrays)
+                and plain(self.meta) == plain(other.meta))
+
+    def save(self, directory: str | Path) -> Path:
+        """Write the CSV (arrays) and JSON (metadata) files atomically into ``directory``."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        names = list(self.arrays)
+        data = np.column_stack([np.asarray(self.arrays[k], dtype=float) for k in names])
+        header = ",".join(f"{k}[{self.COLUMNS.get(k, '')}]" for k in names)
+        atomic_write(d / self.CSV_NAME, lambda f: np.savetxt(
+            f, data, delimiter=",", header=header, comments="", fmt="%.17g"))
+        text = json.dumps(plain(self.meta), indent=2, sort_keys=True).encode()
+        atomic_write(d / self.JSON_NAME, lambda f: f.write(text))
+        return d
+
+    @classmethod
+    def load(cls, directory: str | Path):
+        """Read a result written by :meth:`save`."""
+        d = Path(directory)
+        csv, meta = d / cls.CSV_NAME, d / cls.JSON_NAME
+        for f in (csv, meta):
+            if not f.is_file():
+                raise FileNotFoundError(f"{f}: not a {cls.__name__} (missing file)")
+        with open(csv) as fh:
+            names = [h.split("[")[0] for h in fh.readline().strip().split(",")]
+        data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+        arrays = {k: data[:, i].copy() for i, k in enumerate(names)}
+        return cls(arrays=arrays, meta=json.loads(meta.read_text()))
+
+
+def plain(obj):
+    """JSON-compatible copy (tuples to lists, numpy scalars and arrays to Python types)."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def atomic_write(path: Path, write) -> None:
+    """Write through a temporary file and rename, so no half-written file is left."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
