@@ -59,7 +59,8 @@ def test_synthetic_manoeuvre_shape(bike):
 def test_constant_roll_gives_constant_apparent_gravity(bike):
     man = synthetic_manoeuvre(bike, u0=25.0, phases=(Phase(4.0, 0.0, 0.6),))
     d = Drive.from_manoeuvre(bike, man)
-    expect = bike.gross.g / np.cos(0.6) - bike.gross.h * (man.r[0] * np.sin(0.6)) ** 2
+    e = bike.gross.h - bike.gross.rt  # the CoM's distance from the gross model's roll axis
+    expect = bike.gross.g / np.cos(0.6) - e * (man.r[0] * np.sin(0.6)) ** 2
     assert d.g_star(0.0) == pytest.approx(expect, rel=1e-9)
     assert d.g_star(3.3) == pytest.approx(expect, rel=1e-9)
     assert d.x_ref(4.0) == pytest.approx(100.0, rel=1e-9)
