@@ -123,25 +123,3 @@ class GrossMotion:
                "lam_f": lam_f, "lam_r": lam_r, "H": H, "du": du, "dr": dr, "dv": dv,
                "domega": dom}
         return xdot, out
-
-
-def steady_turn_roll(gross: GrossParameters, u: float, ay: float) -> float:
-    """Roll angle (rad) of a steady turn at lateral acceleration ``ay`` (m/s^2), toroidal tyres
-    and the gyroscopic term, neglecting aerodynamics; solved from the roll balance."""
-    from scipy.optimize import brentq
-
-    e = gross.h - gross.rt
-    r = ay / u
-    m, g = gross.m, gross.g
-
-    def roll_balance(phi: float) -> float:
-        s, c = np.sin(phi), np.cos(phi)
-        H = gross.rt + e * c
-        return (e * s * m * g - H * m * ay - (gross.Iz - gross.Iy) * s * c * r**2
-                - gross.Ie * c * u * r)
-
-    sign = 1.0 if ay >= 0 else -1.0
-    if ay == 0:
-        return 0.0
-    return float(brentq(roll_balance, 0.0, sign * 1.5)) if sign > 0 else \
-        float(brentq(roll_balance, sign * 1.5, 0.0))

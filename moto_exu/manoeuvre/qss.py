@@ -43,7 +43,7 @@ def _aero(g: GrossParameters, u):
     return drag, n_tot
 
 
-def _roll(g: GrossParameters, ay: float) -> float:
+def steady_roll(g: GrossParameters, ay: float) -> float:
     """Steady roll for lateral acceleration ay (toroidal tyres, no gyroscopic term), rad."""
     if abs(ay) < 1e-9:
         return 0.0
@@ -88,7 +88,7 @@ def accel_limits(g: GrossParameters, u: float, ay: float) -> tuple[float, float,
     drag, n_tot = _aero(g, u)
     mu_y = min(g.m * abs(ay) / n_tot, g.fa)
     k = np.sqrt(max(g.fa**2 - mu_y**2, 0.0))
-    H = g.rt + (g.h - g.rt) * np.cos(_roll(g, ay))
+    H = g.rt + (g.h - g.rt) * np.cos(steady_roll(g, ay))
     a_dist = g.p - g.b
     roll_res = g.f_roll * n_tot
 

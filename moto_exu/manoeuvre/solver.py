@@ -14,10 +14,10 @@ import casadi as ca
 import numpy as np
 
 from moto_exu import __version__
-from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, param_vector
+from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, GrossMotion, param_vector
 from moto_exu.manoeuvre.problem import OCP_STATES, ManoeuvreSettings, build_ocp
-from moto_exu.manoeuvre.qss import _roll, speed_profile, top_speed
-from moto_exu.manoeuvre.result import ManoeuvreResult
+from moto_exu.manoeuvre.qss import speed_profile, steady_roll, top_speed
+from moto_exu.manoeuvre.result import COLUMNS, ManoeuvreResult
 from moto_exu.manoeuvre.transcription import Transcription
 from moto_exu.params import Motorcycle
 
@@ -107,7 +107,7 @@ class ManoeuvreProblem:
         u = q.u
         kap = -self.track.curvature(s)  # vehicle signs
         ay = u**2 * kap
-        phi = np.array([_roll(g, a) for a in ay])
+        phi = np.array([steady_roll(g, a) for a in ay])
         r = u * kap
         Ff, Fr = g.m * ay * g.b / g.p, g.m * ay * g.a / g.p
         nr = g.N_r_static
@@ -169,8 +169,6 @@ class ManoeuvreProblem:
     def to_result(self, w: np.ndarray, p: np.ndarray, bike: Motorcycle, meta: dict
                   ) -> ManoeuvreResult:
         """Result object from a decision vector."""
-        from moto_exu.manoeuvre.model import GrossMotion
-
         X, U = self.tr.unpack(w)
         s = self.tr.s_cols
         Uc = np.hstack([U[:, :1], U])  # the start point takes the first point's controls
@@ -192,8 +190,6 @@ class ManoeuvreProblem:
         A["kappa"] = tr.curvature(s)
         A["w_left"], A["w_right"] = tr.width_left(s), tr.width_right(s)
         A["s"] = s
-        from moto_exu.manoeuvre.result import COLUMNS
-
         arrays = {k: np.asarray(A[k], float) for k in COLUMNS}
         obj = meta.get("objective", float(arrays["t"][-1]))
         penalty = obj - float(arrays["t"][-1])
