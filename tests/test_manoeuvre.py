@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 
 from moto_exu import canonical
 from moto_exu.cli import main
+from moto_exu.manoeuvre.model import STATES, GrossMotion, param_vector
 from moto_exu.manoeuvre.problem import OCP_STATES, ManoeuvreSettings
 from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.manoeuvre.solver import ManoeuvreProblem, SolveError
@@ -46,9 +47,17 @@ def test_constraints_hold_densely_between_points(solved, bike):
     # lane borders (the margin is 0.5 m): no excursion beyond 2 cm between points
     assert np.max(Xd["n"] - d[1]) < 0.02 and np.max(-Xd["n"] - d[2]) < 0.02
     assert np.max(np.abs(Xd["phi"])) < g.phi_max + 1e-3
-    # The adherence ellipse is not asserted densely: between collocation points of the fast
-    # roll transients it overshoots (worst use 1.47 at the start transient and at 609 m on
-    # the 4 m mesh); docs/numerics.md reports it as a known limitation.
+    # adherence on the interpolated states with the model's loads: the polynomials overshoot
+    # inside the intervals of the fastest transients (worst use 1.12 at 89.5 m, the
+    # counter-steer, and 1.06 at 605 m, a roll inversion; docs/numerics.md)
+    model = GrossMotion()
+    xm = np.vstack([Xd[k] for k in STATES])
+    y = np.array(model.outputs.map(len(s))(xm, np.zeros((3, len(s))),
+                                          np.tile(param_vector(g)[:, None], len(s))))
+    nf, nr = y[model.output_names.index("Nf")], y[model.output_names.index("Nr")]
+    use = np.maximum(np.hypot(Xd["Sf"], Xd["Ff"]) / (g.fa * nf),
+                     np.hypot(Xd["Sr"], Xd["Fr"]) / (g.fa * nr))
+    assert use.max() < 1.15  # (1.3 % of the dense points are above 1.01)
 
 
 def test_resimulation_interval_by_interval(solved):
@@ -85,7 +94,7 @@ def test_resimulation_interval_by_interval(solved):
         t_total += dt
         worst = max(worst, np.max(np.abs(end[:-1] - ref[:-1]) / prob.ocp.x_scale[:-1]))
     # scaled end-of-interval error (v in m/s, omega in rad/s, forces in units of m g); the
-    # worst (0.065, lateral speed) sits in the first interval's counter-steer transient
+    # worst (0.047, roll rate) sits at the 604 m roll inversion
     assert worst < 0.1
     assert abs(t_total - res.lap_time) < 5e-3
 
