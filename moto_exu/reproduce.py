@@ -12,7 +12,6 @@ Stages (each cached by a hash of its inputs; ``force`` recomputes):
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import shutil
 import sys
@@ -22,17 +21,14 @@ from pathlib import Path
 import numpy as np
 
 from moto_exu import __version__
+from moto_exu.report import PAPER_LAP_S
+from moto_exu.sweep.spec import digest
 
 VARIANTS = ("reference", "anti-dive", "progressive", "pinion-down")
-PAPER_LAP_S = 35.561
 
 
 def _log(msg: str, t0: float) -> None:
     print(f"[{time.perf_counter() - t0:7.1f} s] {msg}", file=sys.stderr, flush=True)
-
-
-def _digest(*parts) -> str:
-    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
 
 
 def _cached(stage_dir: Path, key: str, force: bool) -> bool:
@@ -86,7 +82,7 @@ def stage_inplane(out: Path, man_dir: Path, quick: bool, force: bool, t0: float)
     d = out / "inplane"
     runs = [("exudyn", v) for v in (VARIANTS[:1] if quick else VARIANTS)]
     runs.append(("handwritten", "reference"))
-    key = _digest((man_dir / "manoeuvre.csv").read_text(), bike.identity(), runs, __version__)
+    key = digest(((man_dir / "manoeuvre.csv").read_text(), bike.identity(), runs, __version__))
     if _cached(d, key, force):
         _log("inplane: reused (inputs unchanged)", t0)
     else:

@@ -64,7 +64,7 @@ class ManoeuvreProblem:
         self._opts = {**IPOPT_DEFAULTS, "print_level": 5 if verbose else 0, **(ipopt or {})}
         self.solver = self._nlpsol(self._opts)
         self._warm_solver = None
-        self.verbose = verbose
+        self._baselines: dict = {}  # GrossParameters -> quasi-steady profile on the mesh
         self.last_warm: WarmStart | None = None
 
     def _nlpsol(self, opts: dict):
@@ -93,17 +93,23 @@ class ManoeuvreProblem:
         return np.concatenate([param_vector(g), [u0, self.settings.n0]])
 
     def baseline(self, bike: Motorcycle, s: np.ndarray | None = None):
-        """Quasi-steady speed profile on the reference line (the baseline and initial guess)."""
-        s = self.tr.s_cols if s is None else s
+        """Quasi-steady speed profile on the reference line (the baseline and initial guess);
+        on the collocation points (``s`` None) computed once per motorcycle."""
+        if s is None and bike.gross in self._baselines:
+            return self._baselines[bike.gross]
+        pts = self.tr.s_cols if s is None else s
         closed = self.settings.mode == "lap"
         u0 = self.settings.u0 if self.settings.mode == "open" else None
-        return speed_profile(bike.gross, s, self.track.curvature(s), closed=closed, u0=u0)
+        prof = speed_profile(bike.gross, pts, self.track.curvature(pts), closed=closed, u0=u0)
+        if s is None:
+            self._baselines[bike.gross] = prof
+        return prof
 
     def initial_guess(self, bike: Motorcycle) -> np.ndarray:
         """Decision vector from the quasi-steady profile on the centre line."""
         g = bike.gross
         s = self.tr.s_cols
-        q = self.baseline(bike, s)
+        q = self.baseline(bike)
         u = q.u
         kap = -self.track.curvature(s)  # vehicle signs
         ay = u**2 * kap

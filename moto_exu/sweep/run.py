@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import hashlib
 import json
 import os
 import re
@@ -41,7 +40,7 @@ from moto_exu.manoeuvre.problem import ManoeuvreSettings
 from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.manoeuvre.solver import IPOPT_DEFAULTS, ManoeuvreProblem, SolveError, WarmStart
 from moto_exu.params import Motorcycle
-from moto_exu.sweep.spec import SweepSpec, Variation
+from moto_exu.sweep.spec import SweepSpec, Variation, digest
 
 RECORD, WARM_FILE, REFERENCE = "record.json", "warm.npz", "reference"
 
@@ -210,13 +209,9 @@ def case_dir(out_dir: str | Path, label: str) -> Path:
     return Path(out_dir) / _slug(label)
 
 
-def _digest(obj) -> str:
-    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
-
-
 def case_key(spec: SweepSpec, bike: Motorcycle, ipopt: dict) -> str:
     """Hash of a solve's inputs: problem (track, segment, settings), motorcycle, IPOPT options."""
-    return _digest({"problem": spec.problem_key(), "bike": bike.identity()["gross"],
+    return digest({"problem": spec.problem_key(), "bike": bike.identity()["gross"],
                     "ipopt": ipopt})
 
 

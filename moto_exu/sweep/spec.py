@@ -151,7 +151,7 @@ class SweepSpec:
 
     def problem_key(self) -> str:
         """Hash of what defines the transcribed problem (track, segment, settings)."""
-        return _digest({"track": _file_identity(self.track), "segment": self.segment_m,
+        return digest({"track": _file_identity(self.track), "segment": self.segment_m,
                         "settings": self.settings.to_dict()})
 
     def to_dict(self) -> dict:
@@ -273,7 +273,8 @@ def _file_identity(name_or_path: str) -> str:
     return name_or_path
 
 
-def _digest(obj: Any) -> str:
+def digest(obj: Any) -> str:
+    """SHA-256 of a JSON rendering of ``obj``: the key of cached solves and stages."""
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
 
 
