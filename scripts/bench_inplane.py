@@ -1,12 +1,14 @@
-"""Benchmark the in-plane engines on the 35 s validation manoeuvre; optionally validate.
+"""Benchmark the in-plane engines on the 35 s validation manoeuvre or a real one; validate.
 
-Runs the Exudyn engine (default time step) and the hand-written engine several times, prints
-the median wall times and the largest differences between the two runs (validation
-quantities: strokes, pitch, tyre loads). ``--validate`` also prints the worst differences of
-every canonical case (statics, steps, bumps, time-step convergence, whole runs of the four
-design variants): the numbers of docs/inplane-validation.md.
+Runs the Exudyn engine and the hand-written engine several times, prints the median wall
+times and the largest differences between the two runs over the whole run (validation
+quantities: strokes, pitch, tyre loads). ``--manoeuvre DIR`` uses a saved optimal manoeuvre
+(``moto-exu solve ... --out DIR``) instead of the synthetic one. ``--validate`` prints the
+worst differences of every canonical case (statics, steps, bumps, time-step convergence,
+whole runs of the four design variants): the numbers of docs/inplane-validation.md.
 
     .venv/bin/python scripts/bench_inplane.py [--runs 5] [--dt 0.0025] [--hand-runs 3]
+    .venv/bin/python scripts/bench_inplane.py --manoeuvre out/lap --runs 3 --hand-runs 1
     .venv/bin/python scripts/bench_inplane.py --validate
 """
 
@@ -27,6 +29,7 @@ from moto_exu.inplane.engines import compare_free_runs, simulate, validation_man
 from moto_exu.inplane.exudyn_model import SolverOptions, simulate_exudyn
 from moto_exu.inplane.handwritten import simulate_handwritten
 from moto_exu.inplane.parameters import variant
+from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.params import load_bike
 
 BRAKE, THRUST = fo.Controls(0.0, 250.0, 40.0), fo.Controls(3000.0, 0.0, 0.0)
@@ -45,8 +48,11 @@ def timed(fn, runs: int):
 
 
 def worst_differences(a, b) -> dict[str, float]:
-    """Largest absolute differences of the validation quantities between two results."""
+    """Largest absolute differences of the validation quantities between two results (the
+    engines share one output grid)."""
     n = min(len(a.t), len(b.t))
+    if np.max(np.abs(a.t[:n] - b.t[:n])) > 1e-9:
+        raise RuntimeError("the two results have different output times")
     return {k: float(np.max(np.abs(a.arrays[k][:n] - b.arrays[k][:n])))
             for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")}
 
@@ -88,9 +94,10 @@ def validate(bike) -> None:
             print(_line(f"20 mm x {length:g} m bump at 20 m/s, dt {dt * 1e3:g} ms", d))
     man = validation_manoeuvre(bike)
     for name in ("reference", "anti-dive", "progressive", "pinion-down"):
-        d = worst_differences(simulate(bike, man, variant=name),
-                              simulate(bike, man, variant=name, engine="handwritten"))
-        print(_line(f"35 s manoeuvre, {name}, dt 2.5 ms", list(d.values())))
+        for dt in (2.5e-3, SolverOptions.dt):
+            d = worst_differences(simulate_exudyn(bike, man, variant=name, dt=dt),
+                                  simulate(bike, man, variant=name, engine="handwritten"))
+            print(_line(f"35 s manoeuvre, {name}, dt {dt * 1e3:.4g} ms", list(d.values())))
 
 
 def main() -> None:
@@ -102,12 +109,13 @@ def main() -> None:
     ap.add_argument("--jacobian-every", type=int, default=SolverOptions.jacobian_every,
                     help="steps between refreshes of the tyre derivatives")
     ap.add_argument("--validate", action="store_true", help="print the validation table")
+    ap.add_argument("--manoeuvre", help="saved manoeuvre directory (default: the synthetic one)")
     args = ap.parse_args()
     bike = load_bike("aprilia_250_1998")
     if args.validate:
         validate(bike)
         return
-    man = validation_manoeuvre(bike)
+    man = ManoeuvreResult.load(args.manoeuvre) if args.manoeuvre else validation_manoeuvre(bike)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")
     print(f"load average before: {os.getloadavg()[0]:.2f}")

@@ -78,5 +78,24 @@ def test_controller_splits_demand(bike):
     share = d.Sf(5.0) / (d.Sf(5.0) + d.Sr(5.0))
     F = c.demand(d, 5.0, d.x_ref(5.0), d.u(5.0))
     assert br.MFf == pytest.approx(-F * share * bike.gross.R_f)
+
+
+def test_rear_brake_held_within_the_rear_grip(bike):
+    """Hard braking at low apparent gravity: the rear share is cut to rear_grip x mu x the
+    quasi-static rear load (the pitch balance of the guard), the front takes the rest."""
+    man = synthetic_manoeuvre(bike, u0=60.0)
+    d, c = Drive.from_manoeuvre(bike, man), SpeedController.for_bike(bike)
+    t, speed = 5.0, d.u(5.0) + 3.0  # too fast: the demand sits at the guard's stoppie limit
+    F = c.guarded_demand(d, t, d.x_ref(t), speed)
+    br = c.controls(d, t, d.x_ref(t), speed)
+    g, gp = d.g_star(t), bike.gross
+    N = c.m * g - c.half_rho_CzA * speed ** 2
+    Nf = (N * gp.b - F * gp.h - c.half_rho_CdA * speed ** 2 * (gp.h_aero - gp.h)) / gp.p
+    rear_max = bike.inplane.ctrl_rear_grip * gp.fa * (N - Nf)
+    rear_share = -F * (1 - d.Sf(t) / (d.Sf(t) + d.Sr(t)))
+    assert rear_max < 0.5 * rear_share  # the limit binds here
+    assert br.MFr / gp.R_r == pytest.approx(rear_max)
+    assert br.MFr / gp.R_r + br.MFf / gp.R_f == pytest.approx(-F)
+    assert br.MFr / gp.R_r <= rear_max * (1 + 1e-12)
     with pytest.raises(ValueError):
         Drive.from_manoeuvre(bike, man, v_at="front")

@@ -22,6 +22,19 @@ def test_tyre_is_unilateral_and_never_pulls():
     assert fo.tyre_elastic_energy(-0.01, 1e5) == 0.0
 
 
+def test_tyre_damping_builds_up_over_the_band():
+    """With a damping band the load is continuous at touchdown (no jump of c v) and equals
+    the plain Kelvin-Voigt law beyond the band."""
+    k, c, band, v = 1.5e5, 150.0, 0.002, 0.5
+    d = np.array([1e-9, 0.5e-3, 1e-3, 3e-3])
+    N = fo.tyre_normal_force(d, v, k, c, band)
+    assert N[0] == pytest.approx(k * 1e-9 + c * v * 1e-9 / band, rel=1e-9)  # -> 0 at touchdown
+    assert N[1] == pytest.approx(k * 0.5e-3 + 0.25 * c * v)
+    assert N[3] == pytest.approx(float(fo.tyre_normal_force(3e-3, v, k, c)))
+    assert fo.tyre_damping(np.array([-1e-3, 1e-3, 5e-3]), c, band) == pytest.approx(
+        [0.0, 0.5 * c, c])
+
+
 def test_slip_sign_and_magic_formula_peak():
     R, v = 0.3, 30.0
     assert fo.longitudinal_slip(v, -v / R, R, 0.5) == pytest.approx(0.0, abs=1e-15)

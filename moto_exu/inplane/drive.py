@@ -167,6 +167,8 @@ class SpeedController:
     half_rho_CdA: float = 0.0  # kg/m, drag D = half_rho_CdA u^2
     half_rho_CzA: float = 0.0  # kg/m, lift L = half_rho_CzA u^2
     load_margin: float = 0.0  # 1, minimum load of each wheel as a share of m g* - L
+    rear_grip: float = 0.0  # 1, rear braking force limit / (mu_peak x quasi-static Nr); 0: none
+    mu_peak: float = 0.0  # 1, tyres' peak longitudinal friction coefficient
 
     @classmethod
     def for_bike(cls, bike: Motorcycle, load_margin: float = LOAD_MARGIN) -> SpeedController:
@@ -175,7 +177,7 @@ class SpeedController:
         ip, gp = bike.inplane, bike.gross
         return cls(ip.mass, ip.ctrl_kp, ip.ctrl_kd, gp.R_f, gp.R_r, ip.r_c, gp.b / gp.p,
                    gp.b, gp.h, gp.p, gp.h_aero, 0.5 * gp.rho * gp.CdA, 0.5 * gp.rho * gp.CzA,
-                   load_margin)
+                   load_margin, ip.ctrl_rear_grip, gp.fa)
 
     def demand(self, drive: Drive, t: float, distance: float, speed: float) -> float:
         """Longitudinal force demand before the load guard, N (distance since t0 in m,
@@ -183,6 +185,12 @@ class SpeedController:
         ff = drive.Sf(t) + drive.Sr(t)
         return ff + self.m * (self.kp * (drive.x_ref(t) - distance)
                               + self.kd * (drive.u(t) - speed))
+
+    def _balance(self, g_star: float, speed: float) -> tuple[float, float]:
+        """(N, tilt): total load m g* - L (N) and the drag's pitch moment about the CoM
+        height D (h_aero - h) (N m) at apparent gravity g_star (m/s^2) and speed (m/s)."""
+        D, L = self.half_rho_CdA * speed * speed, self.half_rho_CzA * speed * speed
+        return self.m * g_star - L, D * (self.h_aero - self.h)
 
     def limits(self, g_star: float, speed: float) -> tuple[float, float]:
         """(F_min, F_max), N: the total tyre force that keeps the rear (braking) and the front
@@ -195,32 +203,49 @@ class SpeedController:
         """
         if self.load_margin <= 0.0:
             return -math.inf, math.inf
-        D, L = self.half_rho_CdA * speed * speed, self.half_rho_CzA * speed * speed
-        N = self.m * g_star - L
-        n_min, tilt = self.load_margin * N * self.p, D * (self.h_aero - self.h)
+        N, tilt = self._balance(g_star, speed)
+        n_min = self.load_margin * N * self.p
         return ((n_min - N * (self.p - self.b) - tilt) / self.h,
                 (N * self.b - tilt - n_min) / self.h)
+
+    def rear_load(self, g_star: float, speed: float, F: float) -> float:
+        """Quasi-static rear load Nr = N - Nf of :meth:`limits`'s balance under the total
+        tyre force F (N), N."""
+        N, tilt = self._balance(g_star, speed)
+        return N - (N * self.b - F * self.h - tilt) / self.p
 
     def guarded_demand(self, drive: Drive, t: float, distance: float, speed: float,
                        geometry=None) -> float:
         """The demand held inside :meth:`limits` at the drive's g*(t), N; ``geometry``:
         the current (b, h, p) of :func:`com_geometry` (None: the design ride's)."""
-        c = self if geometry is None else replace(self, b=geometry[0], h=geometry[1],
-                                                  p=geometry[2])
-        lo, hi = c.limits(drive.g_star(t), speed)
+        lo, hi = self._at(geometry).limits(drive.g_star(t), speed)
         return min(max(self.demand(drive, t, distance, speed), lo), hi)
+
+    def _at(self, geometry) -> SpeedController:
+        """This controller with the CoM geometry (b, h, p) of the current state."""
+        return self if geometry is None else replace(self, b=geometry[0], h=geometry[1],
+                                                     p=geometry[2])
 
     def controls(self, drive: Drive, t: float, distance: float, speed: float,
                  geometry=None) -> Controls:
         """Chain tension and brake demands at time t (s); ``geometry`` as in
-        :meth:`guarded_demand`."""
+        :meth:`guarded_demand`.
+
+        Braking is split as the manoeuvre's Sf/(Sf + Sr) while it brakes (else as the static
+        front share), with the rear's share held below ``rear_grip`` x mu_peak x the
+        quasi-static rear load (:meth:`rear_load`); the front takes the rest.
+        """
         F = self.guarded_demand(drive, t, distance, speed, geometry)
         if F >= 0.0:
             return Controls(F * self.R_r / self.r_c, 0.0, 0.0)
         sf, sr = drive.Sf(t), drive.Sr(t)
         share = (min(max(sf / (sf + sr), 0.0), 1.0) if sf + sr < 0.0
                  else self.static_front_share)
-        return Controls(0.0, -F * share * self.R_f, -F * (1.0 - share) * self.R_r)
+        rear = -F * (1.0 - share)
+        if self.rear_grip > 0.0:
+            Nr = self._at(geometry).rear_load(drive.g_star(t), speed, F)
+            rear = min(rear, self.rear_grip * self.mu_peak * max(Nr, 0.0))
+        return Controls(0.0, (-F - rear) * self.R_f, rear * self.R_r)
 
 
 def com_geometry(bike: Motorcycle, q) -> tuple[float, float, float]:

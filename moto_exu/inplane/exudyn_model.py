@@ -49,7 +49,7 @@ from moto_exu.inplane import forces
 from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
 from moto_exu.inplane.forces import Controls, LoadSet
 from moto_exu.inplane.handwritten import Model, configuration, constraints, trim
-from moto_exu.inplane.result import Q_COLUMNS, InplaneResult
+from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
 
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
@@ -331,6 +331,7 @@ class _TyreConstants:
     R_wheel: np.ndarray  # (2,) rolling radii, m
     c_wheel: np.ndarray  # (2,) radial damping, N s/m
     k_wheel: np.ndarray  # (2,) radial stiffness, N/m
+    band: float  # m, deflection over which the radial damping builds up
 
     @property
     def R_list(self) -> list[float]:
@@ -342,7 +343,8 @@ class _TyreConstants:
         ip, gp = bike.inplane, bike.gross
         return cls(np.repeat([gp.R_r, gp.R_f], 5), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 5),
                    np.repeat([ip.tyre_c_r, ip.tyre_c_f], 5), np.array([gp.R_r, gp.R_f]),
-                   np.array([ip.tyre_c_r, ip.tyre_c_f]), np.array([ip.tyre_k_r, ip.tyre_k_f]))
+                   np.array([ip.tyre_c_r, ip.tyre_c_f]), np.array([ip.tyre_k_r, ip.tyre_k_f]),
+                   ip.tyre_damping_band)
 
 
 def _ground(road, x: float) -> tuple[float, float]:
@@ -364,7 +366,8 @@ def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos,
     if road is not None:
         for i in range(10):
             h[i], dh[i] = _ground(road, X[i, 0])
-    N = forces.tyre_normal_force(tc.R - X[:, 1] + h, dh * X[:, 2] - X[:, 3], tc.k, tc.c)
+    N = forces.tyre_normal_force(tc.R - X[:, 1] + h, dh * X[:, 2] - X[:, 3], tc.k, tc.c,
+                                 tc.band)
     kappa = forces.longitudinal_slip(X[:, 2], X[:, 4], tc.R, ip.v_reg)
     S = forces.longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E)
     M = forces.rolling_resistance_torque(N, X[:, 4], tc.R, gp.f_roll, ip.v_reg)
@@ -374,13 +377,22 @@ def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos,
 
 class StepUpdater:
     """Pre-step function: evaluates the shared loads once per step and writes them into the
-    Exudyn items; records the outputs every ``record_every`` steps."""
+    Exudyn items; records the outputs on the grid t0 + k dt_out.
 
-    def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, record_every: int,
-                 jacobian_every: int = 1):
-        self.m, self.inp, self.dt, self.every = model, inputs, dt, record_every
+    Each step's size is read from the solver (``solver`` given; else ``dt``): a step Exudyn
+    repeats with a smaller size (after a failed Newton iteration) calls the pre-step again
+    with the same start state, and the steps after it are shorter. Output times between
+    step ends (dt not dividing dt_out, or shortened steps) take the cubic Hermite
+    interpolant of the node coordinates and velocities (fourth order), evaluated through
+    the shared laws.
+    """
+
+    def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, dt_out: float,
+                 jacobian_every: int = 1, t0: float = 0.0, solver=None):
+        self.m, self.inp, self.dt, self.dt_out, self.t0 = model, inputs, dt, dt_out, t0
+        self.solver = solver  # Exudyn dynamic solver (current step size), None: fixed dt
         self.jac_every, self.steps, self.dSM = jacobian_every, 0, None
-        self.count = 0
+        self.n_out = 0  # outputs written so far (next output time t0 + n_out dt_out)
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
         self.qrows: list[tuple[float, ...]] = []
@@ -389,41 +401,85 @@ class StepUpdater:
         # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
         self.K, self.D, self.f = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
         self.ref = model.ref_pos.tolist()
-        self._prev_explicit = (None, None)  # last step's aero wrench and chain wrench per N
+        self._start = None  # (t, pos, vel) at the current step's start
+        self.stats: dict[str, int] = {}
+        # explicit loads at the previous and the current step start: (t, aero, chain per N)
+        self._explicit_hist = (None, None)
+
+    def step_size(self) -> float:
+        """Size of the step being taken, s."""
+        return self.solver.it.currentStepSize if self.solver is not None else self.dt
 
     def __call__(self, mbs, t: float) -> bool:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
-        still the one at the step's start t - dt."""
-        self.update(t - self.dt)
+        still the one at the step's start t - h."""
+        h = self.step_size()
+        self.update(t - h, h)
         return True
 
-    def update(self, t: float, record: bool = True) -> LoadSet:
-        """Write all per-step values for the step [t, t + dt]; returns the loads used.
+    def update(self, t: float, h: float | None = None, record: bool = True,
+               advance: bool = True) -> LoadSet:
+        """Write all per-step values for the step [t, t + h] (h: default ``dt``); returns the
+        loads used. ``record``: write the outputs due up to t; ``advance``: t starts a new
+        step (False for an evaluation that is not a step, like the one before the run).
 
         Exudyn's generalized-alpha enforces the equations at the step's end, so time signals
-        (g*, controls) are taken at t + dt, the controller seeing the pivot's position and
-        speed extrapolated to t + dt with its current speed and acceleration; state-dependent
+        (g*, controls) are taken at t + h, the controller seeing the pivot's position and
+        speed extrapolated to t + h with its current speed and acceleration; state-dependent
         loads are linearised about the state at t.
         """
-        m, dt = self.m, self.dt
+        m = self.m
+        h = self.dt if h is None else h
         pos, vel = m.state()
         q, qd = natural_coordinates(m.bike, pos, vel)
         acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
         a2 = self._pivot_acceleration(pos, vel, acc)
-        q_end = q + qd * dt  # the guard's geometry at the step's end (slow: first order)
-        c = self.inp.controls(t + dt, q[3] + (qd[3] + 0.5 * a2 * dt) * dt, qd[3] + a2 * dt,
+        q_end = q + qd * h  # the guard's geometry at the step's end (slow: first order)
+        c = self.inp.controls(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
                               com_geometry(m.bike, q_end))
-        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + dt), road=self.inp.road)
-        if record:
-            if self.count % self.every == 0:
-                self.record(t, q, qd, ls)
-            self.count += 1
-        self._gravity(self.inp.g_star(t + dt))
-        self._explicit(ls, pos)
-        self._suspensions(ls)
+        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + h), road=self.inp.road)
+        new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
+        if record and new_step:
+            self._record_until(t, pos, vel, q, qd, ls)
+        if new_step:
+            self._start = (t, pos, vel)
+        self._gravity(self.inp.g_star(t + h))
+        self._explicit(ls, pos, t, h, new_step)
+        self._suspensions(ls, h)
         self._brakes(c, vel)
-        self._tyres(ls, pos, vel, acc)
+        self._tyres(ls, pos, vel, acc, h)
         return ls
+
+    def finish(self, t: float) -> None:
+        """Write the outputs due up to the run's end time t (s) from the final state."""
+        pos, vel = self.m.state()
+        q, qd = natural_coordinates(self.m.bike, pos, vel)
+        self._record_until(t, pos, vel, q, qd, None)
+
+    def _record_until(self, t: float, pos, vel, q, qd, ls: LoadSet | None) -> None:
+        """Outputs at the grid times in (previous step start, t]: the state itself at t, the
+        cubic Hermite interpolant of the node coordinates between the two step starts."""
+        eps = 1e-9 * self.dt_out
+        while (t_o := self.t0 + self.dt_out * self.n_out) <= t + eps:
+            if abs(t_o - t) <= eps or self._start is None:
+                self.record(t_o, q, qd, ls)
+            else:
+                self.record(t_o, *natural_coordinates(self.m.bike,
+                                                       *self._hermite(t_o, t, pos, vel)))
+            self.n_out += 1
+
+    def _hermite(self, t_o: float, t1: float, p1, v1) -> tuple[np.ndarray, np.ndarray]:
+        """Node coordinates and velocities at t_o between the step start and (t1, p1, v1)."""
+        t0, p0, v0 = self._start
+        h = t1 - t0
+        s = (t_o - t0) / h
+        h00, h10, h01, h11 = (2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s,
+                              -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2)
+        d00, d10, d01, d11 = (6 * s ** 2 - 6 * s, 3 * s ** 2 - 4 * s + 1,
+                              -6 * s ** 2 + 6 * s, 3 * s ** 2 - 2 * s)
+        pos = h00 * p0 + h10 * h * v0 + h01 * p1 + h11 * h * v1
+        vel = (d00 * p0 + d01 * p1) / h + d10 * v0 + d11 * v1
+        return pos, vel
 
     def _pivot_acceleration(self, pos, vel, acc) -> float:
         """Forward acceleration of the pivot P2, m/s^2, from the frame node's accelerations."""
@@ -445,11 +501,11 @@ class StepUpdater:
             self._set(("g", b), "load", self.m.loads[f"gravity_{b}"], "loadVector",
                       [0.0, -g_star, 0.0])
 
-    def _explicit(self, ls: LoadSet, pos) -> None:
+    def _explicit(self, ls: LoadSet, pos, t: float, h: float, new_step: bool) -> None:
         """Chain and aerodynamic loads as force + couple at the CoMs of bodies 1 and 2.
 
-        Both are evaluated at the step's start; to stand for the step's end they are
-        extrapolated linearly from the previous step (second order): the aerodynamic
+        Both are evaluated at the step's start t; to stand for the step's end t + h they are
+        extrapolated linearly from the previous step's start (second order): the aerodynamic
         wrench itself, the chain's wrench per newton of tension (its geometry) times the
         tension for this step. The first step, and a step after the chain went slack,
         use the current values.
@@ -464,24 +520,27 @@ class StepUpdater:
             acc = aero if ld.name == "aero" else chain
             acc[j], acc[j + 1], acc[j + 2] = acc[j] + fx, acc[j + 1] + fy, acc[j + 2] + mz
         unit = [c / ls.Tc for c in chain] if ls.Tc > 0.0 else None
-        prev_aero, prev_unit = self._prev_explicit
-        self._prev_explicit = (aero, unit)
-        if prev_aero is not None:
-            aero = [2.0 * a - b for a, b in zip(aero, prev_aero, strict=True)]
-        if unit is not None and prev_unit is not None:
-            chain = [ls.Tc * (2.0 * a - b) for a, b in zip(unit, prev_unit, strict=True)]
+        prev, cur = self._explicit_hist
+        if new_step:
+            prev = cur
+            self._explicit_hist = (prev, (t, aero, unit))
+        if prev is not None and t > prev[0]:
+            r = h / (t - prev[0])
+            aero = [a + r * (a - b) for a, b in zip(aero, prev[1], strict=True)]
+            if unit is not None and prev[2] is not None:
+                chain = [ls.Tc * (a + r * (a - b)) for a, b in zip(unit, prev[2], strict=True)]
         w = [a + b for a, b in zip(aero, chain, strict=True)]
         mbs, loads = self.m.mbs, self.m.loads
         for b, j in ((1, 0), (2, 3)):
             mbs.SetLoadParameter(loads[f"force_{b}"], "loadVector", [w[j], w[j + 1], 0.0])
             mbs.SetLoadParameter(loads[f"torque_{b}"], "loadVector", [0.0, 0.0, w[j + 2]])
 
-    def _suspensions(self, ls: LoadSet) -> None:
+    def _suspensions(self, ls: LoadSet, h: float) -> None:
         """Fork and rear connectors: the law's own linear parameters where it is linear over
         the step, else its tangent at the stroke extrapolated to the step's end (so that a
         stop reached within the step acts at the step's end)."""
-        ip, kin, items, dt = self.m.bike.inplane, ls.kin, self.m.items, self.dt
-        sf, sf_end = kin.stroke_f, kin.stroke_f + kin.stroke_rate_f * dt
+        ip, kin, items = self.m.bike.inplane, ls.kin, self.m.items
+        sf, sf_end = kin.stroke_f, kin.stroke_f + kin.stroke_rate_f * h
         if _is_linear(sf, ip.fork_travel, 0.0) and _is_linear(sf_end, ip.fork_travel, 0.0):
             params = (ip.fork_k, ip.fork_z_ext, ip.fork_preload + ls.F_anti_dive)
         else:
@@ -491,7 +550,7 @@ class StepUpdater:
         for name, v in zip(("stiffness", "offset", "force"), params, strict=True):
             self._set(("fork", name), "obj", items["fork"], name, v)
         l12, prog = ip.l12, ip.shock_prog
-        sr, sr_end = kin.stroke_r, kin.stroke_r + kin.stroke_rate_r * dt
+        sr, sr_end = kin.stroke_r, kin.stroke_r + kin.stroke_rate_r * h
         if _is_linear(sr, ip.shock_travel, prog) and _is_linear(sr_end, ip.shock_travel, prog):
             params = (ip.shock_k * l12 ** 2, 0.0, -l12 * ip.shock_preload)
         else:
@@ -515,8 +574,8 @@ class StepUpdater:
             self._set((name, "v"), "obj", item, "velocityOffset", float(w_rel) if d else 0.0)
             self._set((name, "t"), "obj", item, "torque", -float(tau[0]))
 
-    def _tyres(self, ls: LoadSet, pos, vel, acc) -> None:
-        m, tc, road, dt = self.m, self.tyre, self.inp.road, self.dt
+    def _tyres(self, ls: LoadSet, pos, vel, acc, dt: float) -> None:
+        m, tc, road = self.m, self.tyre, self.inp.road
         Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
         base = ((ls.Sr, Mr), (ls.Sf, Mf))
         if self.dSM is None or self.steps % self.jac_every == 0:
@@ -544,16 +603,21 @@ class StepUpdater:
             ye = p[k + 1] + (v[k + 1] + 0.5 * a[k + 1] * dt) * dt
             ends.append((xe, ye, vx, vy) + _ground(road, xe))
         xe, ye, vx, vy, h, dh = np.array(ends).T
-        N = forces.tyre_normal_force(tc.R_wheel - ye + h, dh * vx - vy, tc.k_wheel, tc.c_wheel)
+        d_end = tc.R_wheel - ye + h
+        N = forces.tyre_normal_force(d_end, dh * vx - vy, tc.k_wheel, tc.c_wheel, tc.band)
+        c_end = forces.tyre_damping(d_end, tc.c_wheel, tc.band)
         for j, name in enumerate(("tyre_r", "tyre_f")):
-            # radial connector on while the shared law gives a load at the step's end; over a
-            # road its offset follows the road there
+            # radial connector on while the shared law gives a load at the step's end, with
+            # the law's damping there; over a road its offset follows the road there
             on = bool(N[j] > 0.0)
             self._set((name, "on"), "obj", m.items[name], "activeConnector", on)
+            if on:
+                self._set((name, "c"), "obj", m.items[name], "damping",
+                          [0.0, float(c_end[j]), 0.0])
             if road is not None:
                 self._set((name, "off"), "obj", m.items[name], "offset",
                           [0.0, tc.R_list[j] + float(h[j]), 0.0])
-                f[3 * j + 1] = tc.c_wheel[j] * dh[j] * vx[j] if on else 0.0
+                f[3 * j + 1] = float(c_end[j]) * dh[j] * vx[j] if on else 0.0
         item = m.items["tyre_slip"]
         m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)
@@ -606,7 +670,7 @@ def exudyn_body_forces(m: ExudynModel, q, qd, inputs: Inputs, t: float = 0.0,
     """Exudyn's applied generalised forces (ODE2 right-hand side without constraint
     reactions, 12,) at the natural state (q_eval, qd_eval) after the per-step update at
     (q, qd) and time t (s); q_eval defaults to q (the linearisation point itself)."""
-    upd = StepUpdater(m, inputs, 0.0, 1)
+    upd = StepUpdater(m, inputs, 0.0, 1.0)
     m.set_initial_state(q, qd)
     upd.update(t, record=False)
     sim = exu.SimulationSettings()
@@ -649,7 +713,7 @@ def static_equilibrium_exudyn(bike: Motorcycle, g_star: float, *, sweeps: int = 
     q = configuration(bike, 0.0, bike.gross.R_r + ip.l12 * math.sin(ip.shock_alpha_ext), 0.0,
                       ip.shock_alpha_ext - 0.25 * ip.shock_travel / ip.l12,
                       ip.fork_z_ext + 0.25 * ip.fork_travel)
-    upd = StepUpdater(m, Inputs(g_const=g_star), 0.0, 1)
+    upd = StepUpdater(m, Inputs(g_const=g_star), 0.0, 1.0)
     sim = exu.SimulationSettings()
     sim.staticSolver.verboseMode = 0
     sim.solution.file.write = False
@@ -673,12 +737,18 @@ def static_equilibrium_exudyn(bike: Motorcycle, g_star: float, *, sweeps: int = 
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """Numerical settings of the Exudyn run (not physics)."""
+    """Numerical settings of the Exudyn run (not physics).
 
-    dt: float = 2.5e-3  # s, fixed time step
+    The default step, 1/1200 s, is the one that meets the validation tolerances against the
+    hand-written engine over the whole simple-circuit lap, tyre lifts, touchdowns and
+    suspension stops included, with a margin of two (docs/inplane-validation.md: the error
+    is second order in dt; 2.5 ms suffices on flat ground without such events).
+    """
+
+    dt: float = 1.0 / 1200.0  # s, fixed time step
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-8  # Newton relative tolerance
-    dt_out: float = 0.01  # s, output interval (a multiple of dt)
+    dt_out: float = 0.01  # s, output interval
     jacobian_every: int = 1  # steps between refreshes of the tyre laws' derivatives
 
 
@@ -703,14 +773,14 @@ def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.Simula
 def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
         opt: SolverOptions = SolverOptions()) -> StepUpdater:
     """Integrate from the natural state (q0, qd0) at t0 to t1 (s); returns the updater holding
-    the recorded outputs (rows and natural states every ``opt.dt_out``)."""
-    every = max(int(round(opt.dt_out / opt.dt)), 1)
-    upd = StepUpdater(model, inputs, opt.dt, every, opt.jacobian_every)
+    the recorded outputs (rows and natural states every ``opt.dt_out``) and step counts."""
+    solver = exu.MainSolverImplicitSecondOrder()
+    upd = StepUpdater(model, inputs, opt.dt, opt.dt_out, opt.jacobian_every, t0, solver)
     model.set_initial_state(q0, qd0)
-    upd.update(t0, record=False)  # initial accelerations see the loads at t0
+    upd.update(t0, record=False, advance=False)  # initial accelerations see the loads at t0
     model.mbs.SetPreStepUserFunction(upd)
     try:
-        ok = model.mbs.SolveDynamic(_simulation_settings(opt, t0, t1))
+        ok = solver.SolveSystem(model.mbs, _simulation_settings(opt, t0, t1))
     except exu.SolverError as exc:  # Exudyn raises on a failed step
         ok = False
         reason = str(exc)
@@ -720,10 +790,9 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
         t_fail = upd.rows[-1][0] if upd.rows else t0
         raise RuntimeError(f"Exudyn time integration failed near t = {t_fail:.4f} s "
                            f"(dt = {opt.dt} s): {reason}")
-    pos, vel = model.state()
-    q, qd = natural_coordinates(model.bike, pos, vel)
-    if upd.count % every == 0:
-        upd.record(t1, q, qd)
+    upd.finish(t1)
+    upd.stats = {"steps": int(solver.it.currentStepIndex),
+                 "newton_iterations": int(solver.it.newtonStepsCount)}
     return upd
 
 
@@ -772,8 +841,10 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
     q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0)
     inputs = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
-    upd = run(build_model(bike), q0, qd0, inputs, drive.t0, drive.t1, opt)
+    t_end = float(output_times(drive.t0, drive.t1, opt.dt_out)[-1])
+    upd = run(build_model(bike), q0, qd0, inputs, drive.t0, t_end, opt)
     meta = {"engine": "exudyn", "variant": variant or "reference", "dt": opt.dt,
+            **upd.stats,
             "spectral_radius": opt.spectral_radius, "newton_rtol": opt.newton_rtol,
             "bike": bike.identity(), "v_at": v_at, "exudyn": exu.__version__}
     res = _result(upd, meta)

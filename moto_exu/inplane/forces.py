@@ -24,13 +24,22 @@ BODIES = {1: "rear wheel", 2: "frame+rider", 3: "swingarm", 4: "front wheel"}
 
 # ---------------------------------------------------------------- elementary force laws
 
-def tyre_normal_force(deflection, deflection_rate, k, c):
-    """Unilateral radial tyre load N, N: k d + c d' while in contact (d > 0), never pulling.
+def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0):
+    """Unilateral radial tyre load N, N: k d + c_d d' while in contact (d > 0), never pulling.
 
     deflection d = R - (wheel centre height), m; deflection_rate d', m/s; k N/m; c N s/m.
+    band, m: the damping c_d = c min(1, d / band) builds up over the first ``band`` of
+    deflection, so that the load does not jump by c d' at touchdown (0: c throughout).
     """
     d = np.asarray(deflection, dtype=float)
-    return np.where(d > 0.0, np.maximum(k * d + c * deflection_rate, 0.0), 0.0)
+    cd = c * np.minimum(d / band, 1.0) if band > 0.0 else c
+    return np.where(d > 0.0, np.maximum(k * d + cd * deflection_rate, 0.0), 0.0)
+
+
+def tyre_damping(deflection, c, band):
+    """Radial damping c_d of :func:`tyre_normal_force` at deflection d (m), N s/m."""
+    d = np.asarray(deflection, dtype=float)
+    return c * np.clip(d / band, 0.0, 1.0) if band > 0.0 else c * np.ones_like(d)
 
 
 def tyre_elastic_energy(deflection, k):
@@ -310,7 +319,8 @@ def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
     ip, gp = bike.inplane, bike.gross
     R, k, c = (gp.R_f, ip.tyre_k_f, ip.tyre_c_f) if front else (gp.R_r, ip.tyre_k_r, ip.tyre_c_r)
     h, dh = ground
-    N = float(tyre_normal_force(R - centre[1] + h, dh * vel[0] - vel[1], k, c))
+    N = float(tyre_normal_force(R - centre[1] + h, dh * vel[0] - vel[1], k, c,
+                                ip.tyre_damping_band))
     kappa = longitudinal_slip(vel[0], omega, R, ip.v_reg)
     S = float(longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E))
     M = float(rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg))

@@ -23,7 +23,7 @@ from scipy.optimize import fsolve
 
 from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
 from moto_exu.inplane.forces import Controls, LoadSet, applied_loads, elastic_energy
-from moto_exu.inplane.result import Q_COLUMNS, InplaneResult
+from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
 
 IX = np.array([0, 3, 7])  # indices of the x coordinates
@@ -305,7 +305,7 @@ def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
     Returns (t, q, qd) arrays, shapes (n,), (n, 10), (n, 10); keywords go to :func:`integrate`.
     """
     model = Model.build(bike, **({"baumgarte": kw.pop("baumgarte")} if "baumgarte" in kw else {}))
-    t = np.linspace(0.0, t_end, int(round(t_end / dt_out)) + 1)
+    t = output_times(0.0, t_end, dt_out)
     sol = integrate(model, np.asarray(q0, float), np.asarray(qd0, float), t,
                     _Inputs(None, None, g_star, controls, 0.0, road), **kw)
     return sol.t, sol.y[:10].T, sol.y[10:].T
@@ -333,8 +333,7 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
     q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0)
     inp = _Inputs(drive, ctrl, 0.0, NO_CONTROLS, float(q0[3]), road)
-    n = max(int(round((drive.t1 - drive.t0) / dt_out)), 1)
-    t = np.linspace(drive.t0, drive.t1, n + 1)
+    t = output_times(drive.t0, drive.t1, dt_out)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol)
     meta = {"engine": "handwritten", "variant": variant or "reference", "method": method,
             "rtol": rtol, "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),

@@ -71,6 +71,9 @@ class InplaneParameters:
     tyre_k_r: float = param("N/m", 0.0, doc="rear tyre radial stiffness")
     tyre_c_f: float = param("N s/m", 0.0, lo_open=False, doc="front tyre radial damping")
     tyre_c_r: float = param("N s/m", 0.0, lo_open=False, doc="rear tyre radial damping")
+    tyre_damping_band: float = param("m", 0.0, lo_open=False,
+                                     doc="deflection over which the radial damping builds up "
+                                         "from 0 (0: full damping from touchdown)")
     mf_B: float = param("1", 0.0, lo_open=False, doc="longitudinal Magic Formula stiffness "
                                                      "factor B (D = gross.fa; 0 = frictionless)")
     mf_C: float = param("1", 0.0, hi=2.0, doc="longitudinal Magic Formula shape factor C")
@@ -82,6 +85,10 @@ class InplaneParameters:
                            doc="distance-error gain (force = mass x gain x error)")
     ctrl_kd: float = param("1/s", 0.0, lo_open=False,
                            doc="speed-error gain (force = mass x gain x error)")
+    ctrl_rear_grip: float = param("1", 0.0, hi=1.0, lo_open=False,
+                                  doc="rear braking force limit as a share of the rear "
+                                      "tyre's peak friction at the quasi-static rear load "
+                                      "(0: no limit)")
 
     @property
     def mass(self) -> float:

@@ -2,7 +2,22 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from moto_exu.columns import ColumnResult
+
+
+def output_times(t0: float, t1: float, dt_out: float) -> np.ndarray:
+    """The output grid of both engines: t0 + k dt_out for every k with t <= t1, s.
+
+    One grid for both, computed the same way, so that results compare sample by sample
+    (a grid stretched to end exactly at t1 drifts against it by up to a step: 1 ms late in
+    a lap, which reads as a 100 N load difference at a touchdown).
+    """
+    n = max(int(math.floor((t1 - t0) / dt_out + 1e-9)), 1)
+    return t0 + dt_out * np.arange(n + 1)
 
 # column name -> unit; strokes > 0 in compression, angles counter-clockwise (nose up > 0)
 COLUMNS = {
