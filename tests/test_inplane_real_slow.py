@@ -1,9 +1,16 @@
-"""Both in-plane engines on a real (short) optimal manoeuvre: Mugello T1-T3, open run."""
+"""Both in-plane engines on real optimal manoeuvres: Mugello T1-T3 (open run) and the whole
+simple-circuit lap (the issue's reference manoeuvre), solved inside the tests.
+
+Agreement tolerances over the whole run (tyre lifts, touchdowns and suspension stops
+included): strokes 0.1 mm, pitch 1e-4 rad, tyre loads 1 % of each wheel's static load.
+"""
 
 import numpy as np
 import pytest
 
 from moto_exu import ManoeuvreProblem, ManoeuvreSettings, load_track
+from moto_exu.inplane import forces as fo
+from moto_exu.inplane import handwritten as hw
 from moto_exu.inplane.engines import simulate
 from moto_exu.inplane.result import Q_COLUMNS
 from moto_exu.params import load_bike
@@ -16,17 +23,26 @@ def runs():
     bike = load_bike("aprilia_250_1998")
     man = ManoeuvreProblem(load_track("mugello_t1_t3"),
                            ManoeuvreSettings(mode="open", u0=70.0)).solve(bike)
-    out = {(v, e): simulate(bike, man, engine=e, variant=v)
-           for v in ("reference", "anti-dive", "pinion-down") for e in ("exudyn", "handwritten")}
+    cases = (("reference", "exudyn"), ("reference", "handwritten"),
+             ("anti-dive", "handwritten"), ("pinion-down", "handwritten"))
+    out = {(v, e): simulate(bike, man, engine=e, variant=v) for v, e in cases}
     return bike, man, out
 
 
-def _on(res, t):
-    return {k: np.interp(t, res.t, res.arrays[k]) for k in res.arrays}
+def _assert_engines_agree(bike, e, h):
+    """Worst |exudyn - handwritten| over every common output time within the tolerances."""
+    n = min(len(e.t), len(h.t))
+    assert np.max(np.abs(e.t[:n] - h.t[:n])) < 1e-9  # one output grid
+    q = hw.static_equilibrium(bike, bike.gross.g)
+    static = fo.applied_loads(bike, q, np.zeros(10), hw.NO_CONTROLS, bike.gross.g)
+    tol = {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4,
+           "Nf": 0.01 * static.Nf, "Nr": 0.01 * static.Nr}
+    worst = {k: float(np.max(np.abs(e.arrays[k][:n] - h.arrays[k][:n]))) for k in tol}
+    assert all(worst[k] < tol[k] for k in tol), (worst, tol)
 
 
 @pytest.mark.xfail(strict=True, reason="load guard brakes less than the manoeuvre: speed RMS "
-                   "1.01 m/s here (0.69 on the simple circuit), target 0.5; "
+                   "0.80 m/s here (0.59 on the simple circuit), target 0.5; "
                    "docs/inplane-validation.md")
 def test_runs_whole_manoeuvre_and_tracks_speed(runs):
     _, man, out = runs
@@ -37,20 +53,20 @@ def test_runs_whole_manoeuvre_and_tracks_speed(runs):
         assert all(k in res.arrays for k in Q_COLUMNS)
 
 
-@pytest.mark.xfail(strict=True, reason="Exudyn's fixed 2.5 ms step at contact and stop events: "
-                   "stroke_f 0.46 mm here; docs/inplane-validation.md")
-def test_engines_agree_where_wheels_are_down(runs):
+def test_engines_agree_over_the_whole_run(runs):
     bike, _, out = runs
     e, h = out[("reference", "exudyn")], out[("reference", "handwritten")]
-    t = e.t[(e.t >= h.t[0]) & (e.t <= h.t[-1])]
-    a, b = _on(e, t), _on(h, t)
-    down = np.ones(len(t), bool)
-    for r in (a, b):
-        down &= (r["Nf"] > 0) & (r["Nr"] > 0)
-    nf0, nr0 = 784.9, 901.5
-    tol = {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4, "Nf": 0.01 * nf0, "Nr": 0.01 * nr0}
-    for k, tl in tol.items():
-        assert np.max(np.abs(a[k] - b[k])[down]) < tl, k
+    assert np.any((h.Nf <= 0) | (h.Nr <= 0))  # the run does lift a wheel
+    _assert_engines_agree(bike, e, h)
+
+
+def test_engines_agree_over_the_simple_circuit_lap():
+    """The reference manoeuvre of issue 6: the whole simple-circuit lap (periodic, 47.8 s)."""
+    bike = load_bike("aprilia_250_1998")
+    man = ManoeuvreProblem(load_track("simple_circuit"), ManoeuvreSettings(mode="lap")).solve(bike)
+    e, h = simulate(bike, man), simulate(bike, man, engine="handwritten")
+    assert e.t[-1] > 47.0
+    _assert_engines_agree(bike, e, h)
 
 
 def test_paper_qualitative_features(runs):
@@ -62,9 +78,12 @@ def test_paper_qualitative_features(runs):
     # braking: front compresses beyond its starting stroke, rear extends
     assert np.max(ref.stroke_f[brake]) > s0f + 0.02
     assert np.min(ref.stroke_r[brake]) < s0r - 0.005
-    # anti-dive: less front stroke in braking
+    # anti-dive: less front stroke and less nose-down pitch in braking (the maxima are both
+    # the 115 mm bump stop here, so compare over the samples braking in both runs)
     ad = out[("anti-dive", "handwritten")]
-    assert np.max(ad.stroke_f[ad.MFf > 0]) < np.max(ref.stroke_f[brake]) - 0.002
+    both = brake & (ad.MFf > 0)
+    assert np.mean(ad.stroke_f[both]) < np.mean(ref.stroke_f[both]) - 0.002
+    assert np.min(ad.pitch[both]) > np.min(ref.pitch[both]) + 0.005
     # pinion down: rear differs only under chain pull
     pd = out[("pinion-down", "handwritten")]
     t = ref.t
