@@ -117,11 +117,10 @@ def _table(rows) -> str:
 def write_report(out: Path, man, outcome, inplane: dict, agreement: dict, timings: dict,
                  bike) -> Path:
     """Write ``out/report.md`` from the results' own numbers."""
+    from moto_exu.inplane.engines import validation_tolerances
     from moto_exu.sweep import markdown_table
 
-    static = float(inplane["exudyn-reference"].Nf[0] + inplane["exudyn-reference"].Nr[0]) / 2
-    tol = {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4, "Nf": 0.01 * static,
-           "Nr": 0.01 * static}
+    tol = validation_tolerances(bike)
     agree = ["| quantity | worst difference | tolerance | |", "|---|---|---|---|"]
     for k, v in agreement.items():
         agree.append(f"| {k} | {v:.3g} | {tol[k]:.3g} | {_met(v <= tol[k])} |")

@@ -18,8 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from moto_exu import __version__
 from moto_exu.report import PAPER_LAP_S
 from moto_exu.sweep.spec import digest
@@ -99,15 +97,6 @@ def stage_inplane(out: Path, man_dir: Path, quick: bool, force: bool, t0: float)
     return results
 
 
-def engine_agreement(a, b) -> dict:
-    """Worst differences between two in-plane results on a common time grid."""
-    t = a.t
-    out = {}
-    for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr"):  # m, m, rad, N, N
-        out[k] = float(np.max(np.abs(getattr(a, k) - np.interp(t, b.t, getattr(b, k)))))
-    return out
-
-
 def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     """Run every stage into ``out``; returns the exit status (0 when all succeeded)."""
     t0 = time.perf_counter()
@@ -130,9 +119,16 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     timings["in-plane (Exudyn variants + hand-written)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
+    from moto_exu.inplane.engines import validation_tolerances
     from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.params import load_bike
     from moto_exu.track import load_track
-    from moto_exu.viz import plot_inplane, plot_manoeuvre, record_manoeuvre
+    from moto_exu.viz import (
+        plot_engine_comparison,
+        plot_inplane,
+        plot_manoeuvre,
+        record_manoeuvre,
+    )
 
     man = ManoeuvreResult.load(man_dir)
     spec = outcome.spec
@@ -142,16 +138,19 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     exu = {k.split("-", 1)[1]: v for k, v in inplane.items() if k.startswith("exudyn-")}
     figs = list(plot_manoeuvre(man, out / "figures", track=track))
     figs += list(plot_inplane(exu, out / "figures"))
+    figs += list(plot_engine_comparison(
+        inplane["exudyn-reference"], inplane["handwritten-reference"], out / "figures",
+        validation_tolerances(load_bike(man.meta["bike"]["name"]))))
     rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
     timings["figures + recording"] = time.perf_counter() - t1
     _log(f"figures: {len(figs)} files; recording {rrd}", t0)
 
+    from moto_exu.inplane.engines import engine_differences
     from moto_exu.report import write_report
 
-    agreement = engine_agreement(inplane["exudyn-reference"], inplane["handwritten-reference"])
+    agreement = engine_differences(inplane["exudyn-reference"],
+                                   inplane["handwritten-reference"])
     timings["total"] = time.perf_counter() - t0
-    from moto_exu.params import load_bike
-
     report = write_report(out, man, outcome, inplane, agreement, timings,
                           load_bike(man.meta["bike"]["name"]))
     _log(f"report: {report}", t0)

@@ -25,7 +25,12 @@ import numpy as np
 from moto_exu.inplane import exudyn_model as ex
 from moto_exu.inplane import forces as fo
 from moto_exu.inplane import handwritten as hw
-from moto_exu.inplane.engines import compare_free_runs, simulate, validation_manoeuvre
+from moto_exu.inplane.engines import (
+    compare_free_runs,
+    engine_differences,
+    simulate,
+    validation_manoeuvre,
+)
 from moto_exu.inplane.exudyn_model import SolverOptions, simulate_exudyn
 from moto_exu.inplane.handwritten import simulate_handwritten
 from moto_exu.inplane.parameters import variant
@@ -45,16 +50,6 @@ def timed(fn, runs: int):
         walls.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
     return statistics.median(walls), statistics.median(cpus), walls, res
-
-
-def worst_differences(a, b) -> dict[str, float]:
-    """Largest absolute differences of the validation quantities between two results (the
-    engines share one output grid)."""
-    n = min(len(a.t), len(b.t))
-    if np.max(np.abs(a.t[:n] - b.t[:n])) > 1e-9:
-        raise RuntimeError("the two results have different output times")
-    return {k: float(np.max(np.abs(a.arrays[k][:n] - b.arrays[k][:n])))
-            for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")}
 
 
 def _line(name: str, d) -> str:
@@ -95,7 +90,7 @@ def validate(bike) -> None:
     man = validation_manoeuvre(bike)
     for name in ("reference", "anti-dive", "progressive", "pinion-down"):
         for dt in (2.5e-3, SolverOptions.dt):
-            d = worst_differences(simulate_exudyn(bike, man, variant=name, dt=dt),
+            d = engine_differences(simulate_exudyn(bike, man, variant=name, dt=dt),
                                   simulate(bike, man, variant=name, engine="handwritten"))
             print(_line(f"35 s manoeuvre, {name}, dt {dt * 1e3:.4g} ms", list(d.values())))
 
@@ -128,7 +123,7 @@ def main() -> None:
     print(f"handwritten (RK45, rtol 1e-7): median wall {med_h:.2f} s, CPU {cpu_h:.2f} s; runs "
           + " ".join(f"{t:.2f}" for t in all_h))
     print(f"load average after: {os.getloadavg()[0]:.2f}")
-    d = worst_differences(res_e, res_h)
+    d = engine_differences(res_e, res_h)
     print("worst |exudyn - handwritten|: "
           f"stroke_f {d['stroke_f'] * 1e3:.4f} mm, stroke_r {d['stroke_r'] * 1e3:.4f} mm, "
           f"pitch {d['pitch']:.2e} rad, Nf {d['Nf']:.2f} N, Nr {d['Nr']:.2f} N")

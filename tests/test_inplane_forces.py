@@ -35,6 +35,16 @@ def test_tyre_damping_builds_up_over_the_band():
         [0.0, 0.5 * c, c])
 
 
+@pytest.mark.parametrize("band", [0.0, 0.002])
+def test_tyre_scalar_path_is_the_array_law(band):
+    rng = np.random.default_rng(3)
+    d, v = rng.uniform(-0.002, 0.008, 200), rng.uniform(-2.0, 2.0, 200)
+    arr = fo.tyre_normal_force(d, v, 1.5e5, 150.0, band)
+    sca = [fo.tyre_normal_force(float(a), float(b), 1.5e5, 150.0, band)
+           for a, b in zip(d, v, strict=True)]
+    assert np.array_equal(arr, np.array(sca))
+
+
 def test_slip_sign_and_magic_formula_peak():
     R, v = 0.3, 30.0
     assert fo.longitudinal_slip(v, -v / R, R, 0.5) == pytest.approx(0.0, abs=1e-15)

@@ -9,9 +9,7 @@ import numpy as np
 import pytest
 
 from moto_exu import ManoeuvreProblem, ManoeuvreSettings, load_track
-from moto_exu.inplane import forces as fo
-from moto_exu.inplane import handwritten as hw
-from moto_exu.inplane.engines import simulate
+from moto_exu.inplane.engines import engine_differences, simulate, validation_tolerances
 from moto_exu.inplane.result import Q_COLUMNS
 from moto_exu.params import load_bike
 
@@ -31,13 +29,7 @@ def runs():
 
 def _assert_engines_agree(bike, e, h):
     """Worst |exudyn - handwritten| over every common output time within the tolerances."""
-    n = min(len(e.t), len(h.t))
-    assert np.max(np.abs(e.t[:n] - h.t[:n])) < 1e-9  # one output grid
-    q = hw.static_equilibrium(bike, bike.gross.g)
-    static = fo.applied_loads(bike, q, np.zeros(10), hw.NO_CONTROLS, bike.gross.g)
-    tol = {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4,
-           "Nf": 0.01 * static.Nf, "Nr": 0.01 * static.Nr}
-    worst = {k: float(np.max(np.abs(e.arrays[k][:n] - h.arrays[k][:n]))) for k in tol}
+    worst, tol = engine_differences(e, h), validation_tolerances(bike)
     assert all(worst[k] < tol[k] for k in tol), (worst, tol)
 
 

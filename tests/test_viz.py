@@ -311,3 +311,21 @@ def test_inplane_figures(inplane, tmp_path):
         assert f[stem].axes[0].get_xlim() == (0.0, 600.0)  # synthetic run: 600 m < 900 m
     styles = [ln.get_linestyle() for ln in f["fig9_pitch"].axes[0].lines]
     assert styles == ["-", ":", "-."]
+
+
+def test_engine_comparison_figure(inplane, tmp_path):
+    """Left: both engines' curves; right: their difference, its worst point and the
+    tolerance band, all equal to the arrays (synthetic results stand for the two engines)."""
+    a, b = inplane["reference"], inplane["anti-dive"]
+    tol = {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4, "Nf": 7.8, "Nr": 9.0}
+    saved = vf.plot_engine_comparison(a, b, tmp_path / "cmp", tol)
+    assert [p.name for p in saved] == ["engines_comparison.png", "engines_comparison.svg"]
+    fig = saved.figures["engines_comparison"]
+    axes = np.array(fig.axes[:10]).reshape(5, 2)
+    for (ax, dx), (column, scale, _) in zip(axes, vf.ENGINE_ROWS, strict=True):
+        np.testing.assert_array_equal(ax.lines[1].get_ydata(), scale * a.arrays[column])
+        np.testing.assert_array_equal(ax.lines[0].get_ydata(), scale * b.arrays[column])
+        d = scale * (a.arrays[column] - b.arrays[column])
+        np.testing.assert_allclose(dx.lines[0].get_ydata(), d, rtol=1e-12, atol=1e-12)
+        assert abs(dx.lines[1].get_ydata()[0]) == pytest.approx(np.max(np.abs(d)))
+        assert dx.lines[2].get_ydata()[0] == pytest.approx(scale * tol[column])

@@ -13,7 +13,7 @@ read identical, cheap, linearly interpolated values.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -187,15 +187,16 @@ class SpeedController:
                               + self.kd * (drive.u(t) - speed))
 
     def _balance(self, g_star: float, speed: float) -> tuple[float, float]:
-        """(N, tilt): total load m g* - L (N) and the drag's pitch moment about the CoM
-        height D (h_aero - h) (N m) at apparent gravity g_star (m/s^2) and speed (m/s)."""
+        """(N, D): total load m g* - L and drag (N) at apparent gravity g_star (m/s^2) and
+        speed (m/s)."""
         D, L = self.half_rho_CdA * speed * speed, self.half_rho_CzA * speed * speed
-        return self.m * g_star - L, D * (self.h_aero - self.h)
+        return self.m * g_star - L, D
 
-    def limits(self, g_star: float, speed: float) -> tuple[float, float]:
+    def limits(self, g_star: float, speed: float, geometry=None) -> tuple[float, float]:
         """(F_min, F_max), N: the total tyre force that keeps the rear (braking) and the front
         (accelerating) load at ``load_margin`` of N = m g* - L in the quasi-static in-plane
-        pitch balance, at apparent gravity g_star (m/s^2) and forward speed (m/s).
+        pitch balance, at apparent gravity g_star (m/s^2) and forward speed (m/s);
+        ``geometry``: the state's (b, h, p) of :func:`com_geometry` (None: the design ride's).
 
         Moments about a contact, drag D and lift L at (b, h_aero), inertia m a = F - D at
         the CoM (b, h): Nf p = N b - F h - D (h_aero - h), Nr = N - Nf. Without the guard
@@ -203,33 +204,28 @@ class SpeedController:
         """
         if self.load_margin <= 0.0:
             return -math.inf, math.inf
-        N, tilt = self._balance(g_star, speed)
-        n_min = self.load_margin * N * self.p
-        return ((n_min - N * (self.p - self.b) - tilt) / self.h,
-                (N * self.b - tilt - n_min) / self.h)
+        b, h, p = geometry or (self.b, self.h, self.p)
+        N, D = self._balance(g_star, speed)
+        n_min, tilt = self.load_margin * N * p, D * (self.h_aero - h)
+        return (n_min - N * (p - b) - tilt) / h, (N * b - tilt - n_min) / h
 
-    def rear_load(self, g_star: float, speed: float, F: float) -> float:
+    def rear_load(self, g_star: float, speed: float, F: float, geometry=None) -> float:
         """Quasi-static rear load Nr = N - Nf of :meth:`limits`'s balance under the total
-        tyre force F (N), N."""
-        N, tilt = self._balance(g_star, speed)
-        return N - (N * self.b - F * self.h - tilt) / self.p
+        tyre force F (N), N; ``geometry`` as in :meth:`limits`."""
+        b, h, p = geometry or (self.b, self.h, self.p)
+        N, D = self._balance(g_star, speed)
+        return N - (N * b - F * h - D * (self.h_aero - h)) / p
 
     def guarded_demand(self, drive: Drive, t: float, distance: float, speed: float,
                        geometry=None) -> float:
-        """The demand held inside :meth:`limits` at the drive's g*(t), N; ``geometry``:
-        the current (b, h, p) of :func:`com_geometry` (None: the design ride's)."""
-        lo, hi = self._at(geometry).limits(drive.g_star(t), speed)
+        """The demand held inside :meth:`limits` at the drive's g*(t), N; ``geometry`` as in
+        :meth:`limits`."""
+        lo, hi = self.limits(drive.g_star(t), speed, geometry)
         return min(max(self.demand(drive, t, distance, speed), lo), hi)
-
-    def _at(self, geometry) -> SpeedController:
-        """This controller with the CoM geometry (b, h, p) of the current state."""
-        return self if geometry is None else replace(self, b=geometry[0], h=geometry[1],
-                                                     p=geometry[2])
 
     def controls(self, drive: Drive, t: float, distance: float, speed: float,
                  geometry=None) -> Controls:
-        """Chain tension and brake demands at time t (s); ``geometry`` as in
-        :meth:`guarded_demand`.
+        """Chain tension and brake demands at time t (s); ``geometry`` as in :meth:`limits`.
 
         Braking is split as the manoeuvre's Sf/(Sf + Sr) while it brakes (else as the static
         front share), with the rear's share held below ``rear_grip`` x mu_peak x the
@@ -243,7 +239,7 @@ class SpeedController:
                  else self.static_front_share)
         rear = -F * (1.0 - share)
         if self.rear_grip > 0.0:
-            Nr = self._at(geometry).rear_load(drive.g_star(t), speed, F)
+            Nr = self.rear_load(drive.g_star(t), speed, F, geometry)
             rear = min(rear, self.rear_grip * self.mu_peak * max(Nr, 0.0))
         return Controls(0.0, (-F - rear) * self.R_f, rear * self.R_r)
 

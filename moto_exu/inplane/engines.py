@@ -50,6 +50,28 @@ def simulate(bike: Motorcycle, manoeuvre, *, engine: str = "exudyn",
 VALIDATION_COLUMNS = ("stroke_f", "stroke_r", "pitch", "Nf", "Nr")
 
 
+def validation_tolerances(bike: Motorcycle) -> dict[str, float]:
+    """Agreement tolerances of the engine validation, by VALIDATION_COLUMNS: strokes 0.1 mm,
+    pitch 1e-4 rad, each tyre load 1 % of its static load at g (m, m, rad, N, N)."""
+    from moto_exu.inplane import handwritten as hw  # noqa: PLC0415
+    from moto_exu.inplane.forces import applied_loads  # noqa: PLC0415
+
+    g = bike.gross.g
+    ls = applied_loads(bike, hw.static_equilibrium(bike, g), np.zeros(10), hw.NO_CONTROLS, g)
+    return {"stroke_f": 1e-4, "stroke_r": 1e-4, "pitch": 1e-4,
+            "Nf": 0.01 * ls.Nf, "Nr": 0.01 * ls.Nr}
+
+
+def engine_differences(a: InplaneResult, b: InplaneResult) -> dict[str, float]:
+    """Worst |a - b| of each VALIDATION_COLUMNS over the output times the two results share
+    (both engines write the grid ``result.output_times``); raises if their times differ."""
+    n = min(len(a.t), len(b.t))
+    if n == 0 or np.max(np.abs(a.t[:n] - b.t[:n])) > 1e-9:
+        raise ValueError("the two in-plane results have different output times")
+    return {k: float(np.max(np.abs(a.arrays[k][:n] - b.arrays[k][:n])))
+            for k in VALIDATION_COLUMNS}
+
+
 def free_run_outputs(bike: Motorcycle, q, qd, controls, g_star: float, road=None):
     """(n, 5) array of stroke_f, stroke_r (m), pitch (rad), Nf, Nr (N) along a free run's
     natural states, evaluated through the shared force laws."""

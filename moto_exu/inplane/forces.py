@@ -30,7 +30,14 @@ def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0):
     deflection d = R - (wheel centre height), m; deflection_rate d', m/s; k N/m; c N s/m.
     band, m: the damping c_d = c min(1, d / band) builds up over the first ``band`` of
     deflection, so that the load does not jump by c d' at touchdown (0: c throughout).
+    Arrays broadcast; two Python floats take a scalar path of the same law (it runs several
+    times per time step).
     """
+    if isinstance(deflection, float) and isinstance(deflection_rate, float):
+        if deflection <= 0.0:
+            return 0.0
+        cd = c * min(deflection / band, 1.0) if band > 0.0 else c
+        return max(k * deflection + cd * deflection_rate, 0.0)
     d = np.asarray(deflection, dtype=float)
     cd = c * np.minimum(d / band, 1.0) if band > 0.0 else c
     return np.where(d > 0.0, np.maximum(k * d + cd * deflection_rate, 0.0), 0.0)
@@ -319,8 +326,8 @@ def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
     ip, gp = bike.inplane, bike.gross
     R, k, c = (gp.R_f, ip.tyre_k_f, ip.tyre_c_f) if front else (gp.R_r, ip.tyre_k_r, ip.tyre_c_r)
     h, dh = ground
-    N = float(tyre_normal_force(R - centre[1] + h, dh * vel[0] - vel[1], k, c,
-                                ip.tyre_damping_band))
+    N = tyre_normal_force(float(R - centre[1] + h), float(dh * vel[0] - vel[1]), k, c,
+                          ip.tyre_damping_band)
     kappa = longitudinal_slip(vel[0], omega, R, ip.v_reg)
     S = float(longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E))
     M = float(rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg))

@@ -3,8 +3,13 @@
 Both read results (ManoeuvreResult, InplaneResult, Track); neither calls a solver.
 """
 
-from moto_exu.viz.figures import SavedFigures, plot_inplane, plot_manoeuvre
+from moto_exu.viz.figures import (
+    SavedFigures,
+    plot_engine_comparison,
+    plot_inplane,
+    plot_manoeuvre,
+)
 from moto_exu.viz.recording import record_inplane, record_manoeuvre
 
-__all__ = ["SavedFigures", "plot_inplane", "plot_manoeuvre", "record_inplane",
-           "record_manoeuvre"]
+__all__ = ["SavedFigures", "plot_engine_comparison", "plot_inplane", "plot_manoeuvre",
+           "record_inplane", "record_manoeuvre"]

@@ -196,6 +196,48 @@ def inplane_figures(results: dict) -> dict[str, plt.Figure]:
             "fig8_front_stroke": fig8_front_stroke(results), "fig9_pitch": fig9_pitch(results)}
 
 
+# ---------------------------------------------------------------- engine validation
+
+ENGINE_ROWS = (("stroke_f", 1e3, "front stroke [mm]"), ("stroke_r", 1e3, "rear stroke [mm]"),
+               ("pitch", 1.0, "pitch [rad]"), ("Nf", 1.0, "front load [N]"),
+               ("Nr", 1.0, "rear load [N]"))
+
+
+def engine_comparison(exudyn, handwritten, tolerances: dict | None = None):
+    """Validation figure against time: each quantity from both in-plane engines (left) and
+    their difference (right) with the +-tolerance band (``tolerances`` by column, SI units,
+    e.g. ``engines.validation_tolerances(bike)``) and the worst difference marked. The two
+    results share their output grid."""
+    n = min(len(exudyn.t), len(handwritten.t))
+    t = exudyn.t[:n]
+    fig, axes = plt.subplots(len(ENGINE_ROWS), 2, figsize=(11.0, 10.0), sharex=True,
+                             layout="constrained")
+    for (ax, dx), (col, scale, label) in zip(axes, ENGINE_ROWS, strict=True):
+        a, b = scale * exudyn.arrays[col][:n], scale * handwritten.arrays[col][:n]
+        ax.plot(t, b, color="0.65", lw=2.2, label="hand-written (reference)")
+        ax.plot(t, a, "k", lw=0.6, label="Exudyn")
+        ax.set_ylabel(label)
+        d = a - b
+        i = int(np.argmax(np.abs(d)))
+        dx.plot(t, d, color="tab:blue", lw=0.6)
+        dx.plot(t[i], d[i], "o", color="tab:blue", ms=4,
+                label=f"worst {abs(d[i]):.3g} at {t[i]:.2f} s")
+        if tolerances and col in tolerances:
+            tol = scale * tolerances[col]
+            dx.axhline(tol, color="tab:red", ls="--", lw=0.8, label=f"tolerance {tol:.3g}")
+            dx.axhline(-tol, color="tab:red", ls="--", lw=0.8)
+        dx.set_ylabel("Exudyn - hand-written")
+        dx.legend(fontsize=7, loc="upper right")
+        for x in (ax, dx):
+            x.grid(True, lw=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    fig.suptitle("In-plane engines: Exudyn multibody model against the hand-written "
+                 "natural coordinates")
+    return fig
+
+
 # ---------------------------------------------------------------- saving
 
 def save_figures(figures: dict, out_dir, formats=FORMATS, close: bool = False) -> SavedFigures:
@@ -216,6 +258,13 @@ def save_figures(figures: dict, out_dir, formats=FORMATS, close: bool = False) -
 def plot_manoeuvre(result, out_dir, track=None) -> SavedFigures:
     """Figs. 2 to 6 of a ManoeuvreResult as PNG and SVG in out_dir; returns the paths."""
     return save_figures(manoeuvre_figures(result, track), out_dir)
+
+
+def plot_engine_comparison(exudyn, handwritten, out_dir,
+                           tolerances: dict | None = None) -> SavedFigures:
+    """The :func:`engine_comparison` figure as engines_comparison.png/.svg in out_dir."""
+    return save_figures({"engines_comparison": engine_comparison(exudyn, handwritten,
+                                                                 tolerances)}, out_dir)
 
 
 def plot_inplane(results: dict, out_dir) -> SavedFigures:
