@@ -55,6 +55,7 @@ from moto_exu.params import Motorcycle
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
 NO_CONTROLS = Controls(0.0, 0.0, 0.0)
 EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the CoM
+TYRE_ITEMS = ("tyre_r", "tyre_f")  # the radial connectors, rear then front
 FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
 FD_RATE = 1e-6  # m/s or rad/s, step of the numerical derivatives of tyre and brake laws
 FD_HEIGHT = 1e-7  # m, step of the tyre laws' derivative in the wheel height
@@ -322,28 +323,22 @@ def _is_linear(stroke: float, travel: float, prog: float) -> bool:
 
 @dataclass(frozen=True)
 class _TyreConstants:
-    """Per-wheel constants of the tyre laws, repeated for the five perturbed evaluations of
-    each wheel (rear first)."""
+    """Tyre-law constants: arrays repeated for the five perturbed evaluations of each wheel
+    (rear first), and per-wheel Python floats for the per-step scalar calls."""
 
     R: np.ndarray
     k: np.ndarray
     c: np.ndarray
-    R_wheel: np.ndarray  # (2,) rolling radii, m
-    c_wheel: np.ndarray  # (2,) radial damping, N s/m
-    k_wheel: np.ndarray  # (2,) radial stiffness, N/m
+    R_list: tuple[float, float]  # rolling radii (rear, front), m
+    k_list: tuple[float, float]  # radial stiffness, N/m
+    c_list: tuple[float, float]  # radial damping, N s/m
     band: float  # m, deflection over which the radial damping builds up
-
-    @property
-    def R_list(self) -> list[float]:
-        """Rolling radii as Python floats, m."""
-        return self.R_wheel.tolist()
 
     @classmethod
     def of(cls, bike: Motorcycle) -> _TyreConstants:
         ip, gp = bike.inplane, bike.gross
-        return cls(np.repeat([gp.R_r, gp.R_f], 5), np.repeat([ip.tyre_k_r, ip.tyre_k_f], 5),
-                   np.repeat([ip.tyre_c_r, ip.tyre_c_f], 5), np.array([gp.R_r, gp.R_f]),
-                   np.array([ip.tyre_c_r, ip.tyre_c_f]), np.array([ip.tyre_k_r, ip.tyre_k_f]),
+        R, k, c = (gp.R_r, gp.R_f), (ip.tyre_k_r, ip.tyre_k_f), (ip.tyre_c_r, ip.tyre_c_f)
+        return cls(np.repeat(R, 5), np.repeat(k, 5), np.repeat(c, 5), R, k, c,
                    ip.tyre_damping_band)
 
 
@@ -584,7 +579,6 @@ class StepUpdater:
         dSM = self.dSM
         p, v, a, ref = pos.tolist(), vel.tolist(), acc.tolist(), self.ref
         K, D, f = self.K, self.D, self.f
-        ends = []
         for j, k in ((0, 0), (1, 9)):
             # generalised force on the wheel's (x, y, theta): (S, 0, R S + M); rows x and
             # theta differentiated in (x, y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
@@ -597,27 +591,23 @@ class StepUpdater:
             D[i + 2, i], D[i + 2, i + 1], D[i + 2, i + 2] = -dT[2], -dT[3], -dT[4]
             f[i] = S0 - sum(u * w for u, w in zip(dS, z, strict=True))
             f[i + 2] = R * S0 + M0 - sum(u * w for u, w in zip(dT, z, strict=True))
-            # the state extrapolated to the step's end, for the radial connector
+            # radial connector on while the shared law gives a load at the state extrapolated
+            # to the step's end, with the law's damping there; over a road its offset follows
+            # the road there
             vx, vy = v[k] + a[k] * dt, v[k + 1] + a[k + 1] * dt
             xe = p[k] + (v[k] + 0.5 * a[k] * dt) * dt
             ye = p[k + 1] + (v[k + 1] + 0.5 * a[k + 1] * dt) * dt
-            ends.append((xe, ye, vx, vy) + _ground(road, xe))
-        xe, ye, vx, vy, h, dh = np.array(ends).T
-        d_end = tc.R_wheel - ye + h
-        N = forces.tyre_normal_force(d_end, dh * vx - vy, tc.k_wheel, tc.c_wheel, tc.band)
-        c_end = forces.tyre_damping(d_end, tc.c_wheel, tc.band)
-        for j, name in enumerate(("tyre_r", "tyre_f")):
-            # radial connector on while the shared law gives a load at the step's end, with
-            # the law's damping there; over a road its offset follows the road there
-            on = bool(N[j] > 0.0)
+            h, dh = _ground(road, xe)
+            d_end, c = R - ye + h, tc.c_list[j]
+            on = forces.tyre_normal_force(d_end, dh * vx - vy, tc.k_list[j], c, tc.band) > 0.0
+            name = TYRE_ITEMS[j]
             self._set((name, "on"), "obj", m.items[name], "activeConnector", on)
+            c_end = forces.tyre_damping(d_end, c, tc.band)
             if on:
-                self._set((name, "c"), "obj", m.items[name], "damping",
-                          [0.0, float(c_end[j]), 0.0])
+                self._set((name, "c"), "obj", m.items[name], "damping", [0.0, c_end, 0.0])
             if road is not None:
-                self._set((name, "off"), "obj", m.items[name], "offset",
-                          [0.0, tc.R_list[j] + float(h[j]), 0.0])
-                f[3 * j + 1] = float(c_end[j]) * dh[j] * vx[j] if on else 0.0
+                self._set((name, "off"), "obj", m.items[name], "offset", [0.0, R + h, 0.0])
+                f[i + 1] = c_end * dh * vx if on else 0.0
         item = m.items["tyre_slip"]
         m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
         m.mbs.SetObjectParameter(item, "dampingMatrix", D)

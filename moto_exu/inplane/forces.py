@@ -44,7 +44,10 @@ def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0):
 
 
 def tyre_damping(deflection, c, band):
-    """Radial damping c_d of :func:`tyre_normal_force` at deflection d (m), N s/m."""
+    """Radial damping c_d of :func:`tyre_normal_force` at deflection d (m), N s/m (a Python
+    float for a float d)."""
+    if isinstance(deflection, float):
+        return c * min(max(deflection / band, 0.0), 1.0) if band > 0.0 else c
     d = np.asarray(deflection, dtype=float)
     return c * np.clip(d / band, 0.0, 1.0) if band > 0.0 else c * np.ones_like(d)
 
