@@ -63,30 +63,66 @@ def cmd_solve(a: argparse.Namespace) -> int:
     return 0
 
 
+class _Progress:
+    """Simulated time of a long run on stderr, at most twice a second (a callable of t, s)."""
+
+    def __init__(self, label: str, t_end: float):
+        self.label, self.t_end, self.last = label, t_end, time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, t: float) -> None:
+        now = time.perf_counter()
+        if now - self.last < (0.5 if self.tty else 10.0):
+            return
+        self.last = now
+        end = "\r" if self.tty else "\n"
+        print(f"  {self.label}: t = {t:6.1f} of {self.t_end:.1f} s", end=end, file=sys.stderr,
+              flush=True)
+
+
 def cmd_inplane(a: argparse.Namespace) -> int:
-    from moto_exu.inplane.engines import simulate
+    from moto_exu.inplane.engines import (
+        engine_differences,
+        simulate,
+        validation_tolerances,
+    )
     from moto_exu.manoeuvre.result import ManoeuvreResult
     from moto_exu.params import load_bike
 
     man = ManoeuvreResult.load(a.result)
     bike = load_bike(a.bike or man.meta["bike"]["name"])
     out = Path(a.out) if a.out else Path(a.result) / "inplane"
+    runs = [(a.engine, var) for var in a.variant]
+    if a.compare:
+        other = "handwritten" if a.engine == "exudyn" else "exudyn"
+        runs.append((other, a.variant[0]))
     results = {}
-    for var in a.variant:
+    for engine, var in runs:
         t0 = time.perf_counter()
-        res = simulate(bike, man, engine=a.engine, variant=var)
-        results[var] = res
-        print(f"moto-exu: in-plane {a.engine} {var}: {time.perf_counter() - t0:.1f} s, "
-              f"speed tracking RMS {res.meta.get('speed_rms', float('nan')):.3f} m/s",
-              file=sys.stderr)
+        res = simulate(bike, man, engine=engine, variant=var,
+                       progress=_Progress(f"{engine} {var}", float(man.t[-1])))
+        results[(engine, var)] = res
+        print(f"moto-exu: in-plane {engine} {var}: {time.perf_counter() - t0:.1f} s, "
+              f"speed tracking RMS {res.meta['speed_rms']:.3f} m/s", file=sys.stderr)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out.parent, prefix=".moto-exu-") as tmp:
-        for var, res in results.items():
-            res.save(Path(tmp) / f"{a.engine}-{var}")
+        for (engine, var), res in results.items():
+            res.save(Path(tmp) / f"{engine}-{var}")
         if not a.no_plots:
-            from moto_exu.viz.figures import plot_inplane
+            from moto_exu.viz.figures import plot_engine_comparison, plot_inplane
 
-            plot_inplane(results, Path(tmp) / "figures")
+            plot_inplane({v: r for (e, v), r in results.items() if e == a.engine},
+                         Path(tmp) / "figures")
+        if a.compare:
+            ex, hw = (results[("exudyn", a.variant[0])],
+                      results[("handwritten", a.variant[0])])
+            worst, tol = engine_differences(ex, hw), validation_tolerances(bike)
+            if not a.no_plots:
+                plot_engine_comparison(ex, hw, Path(tmp) / "figures", tol)
+            print(f"engines ({a.variant[0]}): worst |exudyn - handwritten| over the whole run")
+            for k, v in worst.items():
+                print(f"  {k:9s} {v:.3g} (tolerance {tol[k]:.3g}) "
+                      f"{'met' if v <= tol[k] else 'NOT MET'}")
         _publish(Path(tmp), out)
     print(f"in-plane results written to {out}")
     return 0
@@ -181,6 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--bike", default=None, help="motorcycle (default: the manoeuvre's)")
     s.add_argument("--out", default=None, help="output directory (default RESULT/inplane)")
     s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.add_argument("--compare", action="store_true",
+                   help="also run the other engine on the first variant; print and plot "
+                        "their differences against the validation tolerances")
     s.set_defaults(func=cmd_inplane)
 
     s = sub.add_parser("record", help="Rerun recording of a manoeuvre (and in-plane runs)")

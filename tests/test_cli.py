@@ -45,6 +45,20 @@ def test_inplane_record_and_plot(solved, tmp_path):
     assert (tmp_path / "figs" / "fig2_path.svg").is_file()
 
 
+def test_inplane_compare_engines(solved, tmp_path, capsys):
+    """--compare runs the hand-written engine beside Exudyn, prints the worst differences
+    against the tolerances (met on this short run) and writes the comparison figure."""
+    _, _, out = solved
+    ip = tmp_path / "cmp"
+    assert main(["inplane", str(out), "--compare", "--out", str(ip)]) == 0
+    e = InplaneResult.load(ip / "exudyn-reference")
+    h = InplaneResult.load(ip / "handwritten-reference")
+    assert len(e.t) == len(h.t) and e.meta["speed_rms"] >= 0.0
+    printed = capsys.readouterr().out
+    assert printed.count(" met") == 5 and "NOT MET" not in printed
+    assert (ip / "figures" / "engines_comparison.png").is_file()
+
+
 def test_bad_input_exit_codes(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("x_m,y_m,w_tr_right_m\n0,0,5\n1,0,5\n")

@@ -188,6 +188,16 @@ def test_step_response_agrees_with_the_handwritten_engine(bike, static_loads, ca
     _assert_agree(diff, static_loads)
 
 
+def test_outputs_between_step_ends_are_interpolated(bike, static_loads):
+    """dt = 0.8 ms does not divide the 10 ms output step: outputs come from the Hermite
+    interpolant between step ends and still agree with the hand-written engine."""
+    q0, qd0, _ = hw.trim(hw.Model.build(bike), G, 30.0)
+    diff, oh = compare_free_runs(bike, q0, qd0, 1.0, g_star=G, controls=BRAKE,
+                                 opt=ex.SolverOptions(dt=0.8e-3, dt_out=0.01))
+    assert len(oh) == 101
+    _assert_agree(diff, static_loads)
+
+
 @pytest.mark.parametrize(("length", "dt"), [(2.0, 1.25e-3), (0.5, 0.5e-3)])
 def test_bump_agrees_with_the_handwritten_engine(bike, static_loads, length, dt):
     """A 20 mm cosine bump 5 m ahead at 20 m/s. The road's bandwidth sets the step: a 2 m bump

@@ -26,7 +26,9 @@ def simulate(bike: Motorcycle, manoeuvre, *, engine: str = "exudyn",
     engine: "exudyn" (default, :func:`moto_exu.inplane.exudyn_model.simulate_exudyn`) or
     "handwritten" (:func:`moto_exu.inplane.handwritten.simulate_handwritten`); variant: a
     Fig. 9 design variant name applied to ``bike`` first (None: the bike as given); options go
-    to the engine (for example ``dt`` for Exudyn, ``rtol`` for the hand-written engine).
+    to the engine (for example ``dt`` for Exudyn, ``rtol`` for the hand-written engine, and
+    ``progress`` for both: a callable of the simulated time). The result's meta carries
+    ``speed_rms``, the RMS speed-tracking error (m/s).
     """
     from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
 
@@ -44,6 +46,7 @@ def simulate(bike: Motorcycle, manoeuvre, *, engine: str = "exudyn",
 
         res = simulate_handwritten(bike, manoeuvre, **options)
     res.meta["variant"] = name
+    res.meta["speed_rms"] = float(np.sqrt(np.mean((res.u - res.u_target) ** 2)))
     return res
 
 

@@ -398,6 +398,7 @@ class StepUpdater:
         self.ref = model.ref_pos.tolist()
         self._start = None  # (t, pos, vel) at the current step's start
         self.stats: dict[str, int] = {}
+        self.progress = None  # None or a callable of the simulated time, s (per output)
         # explicit loads at the previous and the current step start: (t, aero, chain per N)
         self._explicit_hist = (None, None)
 
@@ -453,8 +454,9 @@ class StepUpdater:
 
     def _record_until(self, t: float, pos, vel, q, qd, ls: LoadSet | None) -> None:
         """Outputs at the grid times in (previous step start, t]: the state itself at t, the
-        cubic Hermite interpolant of the node coordinates between the two step starts."""
-        eps = 1e-9 * self.dt_out
+        cubic Hermite interpolant of the node coordinates between the two step starts. A step
+        end within eps of a grid time (rounding of the solver's time) counts as that time."""
+        eps = 1e-6 * self.dt
         while (t_o := self.t0 + self.dt_out * self.n_out) <= t + eps:
             if abs(t_o - t) <= eps or self._start is None:
                 self.record(t_o, q, qd, ls)
@@ -462,6 +464,8 @@ class StepUpdater:
                 self.record(t_o, *natural_coordinates(self.m.bike,
                                                        *self._hermite(t_o, t, pos, vel)))
             self.n_out += 1
+            if self.progress is not None:
+                self.progress(t_o)
 
     def _hermite(self, t_o: float, t1: float, p1, v1) -> tuple[np.ndarray, np.ndarray]:
         """Node coordinates and velocities at t_o between the step start and (t1, p1, v1)."""
@@ -761,11 +765,13 @@ def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.Simula
 
 
 def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
-        opt: SolverOptions = SolverOptions()) -> StepUpdater:
+        opt: SolverOptions = SolverOptions(), progress=None) -> StepUpdater:
     """Integrate from the natural state (q0, qd0) at t0 to t1 (s); returns the updater holding
-    the recorded outputs (rows and natural states every ``opt.dt_out``) and step counts."""
+    the recorded outputs (rows and natural states every ``opt.dt_out``) and step counts.
+    ``progress``: None or a callable of the simulated time (s), called at every output."""
     solver = exu.MainSolverImplicitSecondOrder()
     upd = StepUpdater(model, inputs, opt.dt, opt.dt_out, opt.jacobian_every, t0, solver)
+    upd.progress = progress
     model.set_initial_state(q0, qd0)
     upd.update(t0, record=False, advance=False)  # initial accelerations see the loads at t0
     model.mbs.SetPreStepUserFunction(upd)
@@ -810,7 +816,7 @@ def simulate_free_exudyn(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: flo
 
 def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt,
                     variant: str | None = None, v_at: str = "com", road=None,
-                    opt: SolverOptions | None = None) -> InplaneResult:
+                    opt: SolverOptions | None = None, progress=None) -> InplaneResult:
     """Follow a manoeuvre's speed with the PD controller under its apparent gravity (Exudyn).
 
     Same inputs, initial state (the hand-written engine's trim at the initial speed) and
@@ -818,7 +824,8 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
     a Fig. 9 design variant APPLIED here to ``bike`` (None: use ``bike`` as given; do not pass
     a bike that already carries it: "pinion-down" would be applied twice); dt: time step,
     s (ignored if ``opt`` is given); road: None (flat) or a road profile as in
-    :func:`forces.applied_loads`, at absolute x (the run starts with the rear axle near 0).
+    :func:`forces.applied_loads`, at absolute x (the run starts with the rear axle near 0);
+    progress: None or a callable of the simulated time (s), called at every output.
     """
     from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
 
@@ -832,7 +839,7 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
     q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0)
     inputs = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
     t_end = float(output_times(drive.t0, drive.t1, opt.dt_out)[-1])
-    upd = run(build_model(bike), q0, qd0, inputs, drive.t0, t_end, opt)
+    upd = run(build_model(bike), q0, qd0, inputs, drive.t0, t_end, opt, progress)
     meta = {"engine": "exudyn", "variant": variant or "reference", "dt": opt.dt,
             **upd.stats,
             "spectral_radius": opt.spectral_radius, "newton_rtol": opt.newton_rtol,

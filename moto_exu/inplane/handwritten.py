@@ -277,8 +277,10 @@ class _Inputs:
         return self.controller.controls(self.drive, t, dist, u, com_geometry(bike, q))
 
 
-def _rhs(model: Model, inp: _Inputs):
+def _rhs(model: Model, inp: _Inputs, progress=None):
     def f(t, y):
+        if progress is not None:
+            progress(t)
         q, qd = y[:10], y[10:]
         qdd, _ = model.accelerations(q, qd, inp.loads(model.bike, t, q, qd))
         dq = qd.copy()
@@ -288,9 +290,11 @@ def _rhs(model: Model, inp: _Inputs):
 
 
 def integrate(model: Model, q0, qd0, t_eval, inp: _Inputs, *, method: str = "RK45",
-              rtol: float = 1e-7, atol: float = 1e-9):
-    """solve_ivp on the stabilised system; returns the scipy solution (x stored as x - x_ref)."""
-    sol = solve_ivp(_rhs(model, inp), (t_eval[0], t_eval[-1]), np.concatenate([q0, qd0]),
+              rtol: float = 1e-7, atol: float = 1e-9, progress=None):
+    """solve_ivp on the stabilised system; returns the scipy solution (x stored as x - x_ref).
+    ``progress``: None or a callable of the simulated time (s), called at every evaluation."""
+    sol = solve_ivp(_rhs(model, inp, progress), (t_eval[0], t_eval[-1]),
+                    np.concatenate([q0, qd0]),
                     method=method, t_eval=t_eval, rtol=rtol, atol=atol)
     if not sol.success:
         raise RuntimeError(f"in-plane integration failed: {sol.message}")
@@ -313,14 +317,16 @@ def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
 
 def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
                          variant: str | None = None, v_at: str = "com", rtol: float = 1e-7,
-                         atol: float = 1e-9, method: str = "RK45", road=None) -> InplaneResult:
+                         atol: float = 1e-9, method: str = "RK45", road=None,
+                         progress=None) -> InplaneResult:
     """Follow a manoeuvre's speed with the PD controller under its apparent gravity.
 
     ``variant``: a Fig. 9 design variant APPLIED here to ``bike`` (None: ``bike`` as given;
     same meaning as in ``simulate_exudyn`` and ``engines.simulate``: do not pass a bike that
     already carries it); ``v_at``: see
     :meth:`Drive.from_manoeuvre`. Starts from the trimmed state at the manoeuvre's initial
-    speed (on flat ground: put a ``road`` feature after the start). Output every ``dt_out`` s.
+    speed (on flat ground: put a ``road`` feature after the start). Output every ``dt_out`` s;
+    ``progress``: None or a callable of the simulated time (s), called as the run goes.
     """
     from moto_exu.inplane.parameters import variant as apply_variant  # noqa: PLC0415
 
@@ -334,7 +340,8 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0)
     inp = _Inputs(drive, ctrl, 0.0, NO_CONTROLS, float(q0[3]), road)
     t = output_times(drive.t0, drive.t1, dt_out)
-    sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol)
+    sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol,
+                    progress=progress)
     meta = {"engine": "handwritten", "variant": variant or "reference", "method": method,
             "rtol": rtol, "atol": atol, "baumgarte": model.baumgarte, "nfev": int(sol.nfev),
             "bike": bike.identity(), "v_at": v_at}
