@@ -7,9 +7,12 @@ wheel's static load. Slow (about 10 s per variant).
 import numpy as np
 import pytest
 
-from moto_exu.inplane import forces as fo
-from moto_exu.inplane import handwritten as hw
-from moto_exu.inplane.engines import simulate, validation_manoeuvre
+from moto_exu.inplane.engines import (
+    engine_differences,
+    simulate,
+    validation_manoeuvre,
+    validation_tolerances,
+)
 from moto_exu.params import load_bike
 
 pytestmark = pytest.mark.slow
@@ -25,12 +28,7 @@ def test_whole_manoeuvre_agrees_with_the_handwritten_engine(bike, name):
     man = validation_manoeuvre(bike)
     re_ = simulate(bike, man, variant=name)
     rh = simulate(bike, man, variant=name, engine="handwritten")
-    assert np.allclose(re_.t, rh.t) and re_.t[-1] == pytest.approx(35.0)
-    q = hw.static_equilibrium(bike, bike.gross.g)
-    static = fo.applied_loads(bike, q, np.zeros(10), hw.NO_CONTROLS, bike.gross.g)
-    d = {k: np.max(np.abs(re_.arrays[k] - rh.arrays[k]))
-         for k in ("stroke_f", "stroke_r", "pitch", "Nf", "Nr", "u")}
-    assert d["stroke_f"] < 1e-4 and d["stroke_r"] < 1e-4, d
-    assert d["pitch"] < 1e-4, d
-    assert d["Nf"] < 0.01 * static.Nf and d["Nr"] < 0.01 * static.Nr, d
-    assert d["u"] < 0.01, d  # same speed tracking (m/s)
+    assert re_.t[-1] == pytest.approx(35.0)
+    d, tol = engine_differences(re_, rh), validation_tolerances(bike)
+    assert all(d[k] < tol[k] for k in tol), (d, tol)
+    assert np.max(np.abs(re_.u - rh.u)) < 0.01  # same speed tracking (m/s)
