@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from moto_exu.inplane.forces import Controls
+from moto_exu.inplane.forces import NO_CONTROLS, Controls
 from moto_exu.params import Motorcycle
 
 GRID_DT = 1e-3  # s, resampling step of the drive signals (numerical, not physical)
@@ -257,6 +257,47 @@ def com_geometry(bike: Motorcycle, q) -> tuple[float, float, float]:
     xg = (ip.m1 * x1 + ip.m2 * gx2 + ip.m3 * gx3 + ip.m4 * x4) / m
     yg = (ip.m1 * y1 + ip.m2 * gy2 + ip.m3 * gy3 + ip.m4 * y4) / m
     return xg - x1, yg, x4 - x1
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """What drives an in-plane run, for both engines: apparent gravity and the driver's
+    controls as functions of time.
+
+    With a ``drive`` and a ``controller`` the controls come from the PD speed controller on
+    the pivot's forward travel (x2 - x2_0) and speed; otherwise g_const (m/s^2) and
+    controls_const apply throughout. ``road`` as in :func:`forces.applied_loads`.
+    """
+
+    drive: Drive | None = None
+    controller: SpeedController | None = None
+    g_const: float = 0.0
+    controls_const: Controls = NO_CONTROLS
+    x2_0: float = 0.0  # m, the pivot's x at the start
+    road: object = None  # None (flat ground) or an object with height(x), slope(x) (m, 1)
+
+    def g_star(self, t: float) -> float:
+        """Apparent gravity at time t (s), m/s^2."""
+        return self.drive.g_star(t) if self.drive else self.g_const
+
+    def u_ref(self, t: float) -> float:
+        """Target speed at time t, m/s (0 without a drive)."""
+        return self.drive.u(t) if self.drive else 0.0
+
+    def x_ref(self, t: float) -> float:
+        """Target travel at time t, m (0 without a drive)."""
+        return self.drive.x_ref(t) if self.drive else 0.0
+
+    def arc(self, t: float) -> float:
+        """Manoeuvre arc length at time t, m (0 without a drive)."""
+        return self.drive.s(t) if self.drive else 0.0
+
+    def controls(self, t: float, x2: float, u: float, geometry=None) -> Controls:
+        """Controls at time t (s) for the pivot at absolute x2 (m) moving at u (m/s);
+        ``geometry``: the state's (b, h, p) for the controller's load guard (com_geometry)."""
+        if self.controller is None:
+            return self.controls_const
+        return self.controller.controls(self.drive, t, x2 - self.x2_0, u, geometry)
 
 
 # ---------------------------------------------------------------- synthetic manoeuvres

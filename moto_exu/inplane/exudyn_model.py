@@ -46,14 +46,13 @@ import numpy as np
 from exudyn import itemInterface as ei
 
 from moto_exu.inplane import forces
-from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
-from moto_exu.inplane.forces import Controls, LoadSet
+from moto_exu.inplane.drive import Drive, Inputs, SpeedController, com_geometry
+from moto_exu.inplane.forces import NO_CONTROLS, Controls, LoadSet
 from moto_exu.inplane.handwritten import Model, configuration, constraints, trim
 from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
 
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
-NO_CONTROLS = Controls(0.0, 0.0, 0.0)
 EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the CoM
 TYRE_ITEMS = ("tyre_r", "tyre_f")  # the radial connectors, rear then front
 FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
@@ -271,43 +270,6 @@ def degrees_of_freedom(m: ExudynModel) -> int:
 
 
 # ---------------------------------------------------------------- inputs and per-step update
-
-@dataclass(frozen=True)
-class Inputs:
-    """What drives a run: apparent gravity and driver controls as functions of time.
-
-    With a ``drive`` and a ``controller`` the controls come from the PD speed controller on the
-    pivot's forward travel (x2 - x2_0) and speed (like the hand-written engine); otherwise
-    g_const (m/s^2) and controls_const apply throughout. ``road`` as in
-    :func:`forces.applied_loads` (the Exudyn model keeps absolute x, so no offset).
-    """
-
-    drive: Drive | None = None
-    controller: SpeedController | None = None
-    g_const: float = 0.0
-    controls_const: Controls = NO_CONTROLS
-    x2_0: float = 0.0
-    road: object = None  # None (flat ground) or an object with height(x), slope(x) (m, 1)
-
-    def g_star(self, t: float) -> float:
-        """Apparent gravity at time t (s), m/s^2."""
-        return self.drive.g_star(t) if self.drive else self.g_const
-
-    def u_ref(self, t: float) -> float:
-        """Target speed at time t, m/s (0 without a drive)."""
-        return self.drive.u(t) if self.drive else 0.0
-
-    def arc(self, t: float) -> float:
-        """Manoeuvre arc length at time t, m (0 without a drive)."""
-        return self.drive.s(t) if self.drive else 0.0
-
-    def controls(self, t: float, x2: float, u: float, geometry=None) -> Controls:
-        """Controls at time t for the pivot at x2 (m) moving at u (m/s); ``geometry``: the
-        state's (b, h, p) for the controller's load guard (drive.com_geometry)."""
-        if self.controller is None:
-            return self.controls_const
-        return self.controller.controls(self.drive, t, x2 - self.x2_0, u, geometry)
-
 
 def _elastic_tangent(stroke: float, k, preload, travel, k_stop, prog) -> tuple[float, float]:
     """(force, slope) of the shared suspension law without damping, N and N/m."""

@@ -268,6 +268,9 @@ class Controls:
     MFr: float
 
 
+NO_CONTROLS = Controls(0.0, 0.0, 0.0)  # no chain tension, no brakes
+
+
 @dataclass(frozen=True)
 class BodyLoad:
     """A force (world axes, N) at a world point (m) plus a couple (N m, counter-clockwise)."""

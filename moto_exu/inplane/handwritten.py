@@ -21,13 +21,18 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
-from moto_exu.inplane.drive import Drive, SpeedController, com_geometry
-from moto_exu.inplane.forces import Controls, LoadSet, applied_loads, elastic_energy
+from moto_exu.inplane.drive import Drive, Inputs, SpeedController, com_geometry
+from moto_exu.inplane.forces import (
+    NO_CONTROLS,
+    Controls,
+    LoadSet,
+    applied_loads,
+    elastic_energy,
+)
 from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
 
 IX = np.array([0, 3, 7])  # indices of the x coordinates
-NO_CONTROLS = Controls(0.0, 0.0, 0.0)
 
 
 # ---------------------------------------------------------------- the DAE's ingredients
@@ -244,52 +249,26 @@ def static_equilibrium(bike: Motorcycle, g_star: float) -> np.ndarray:
 
 # ---------------------------------------------------------------- time integration
 
-@dataclass(frozen=True)
-class _Inputs:
-    """How the right-hand side gets g* and the controls at time t."""
-
-    drive: Drive | None
-    controller: SpeedController | None
-    g_const: float
-    controls_const: Controls
-    x2_0: float
-    road: object = None  # None (flat) or an object with height(x), slope(x)
-
-    def g_star(self, t: float) -> float:
-        return self.drive.g_star(t) if self.drive else self.g_const
-
-    def u_ref(self, t: float) -> float:
-        return self.drive.u(t) if self.drive else 0.0
-
-    def x_ref(self, t: float) -> float:
-        return self.drive.x_ref(t) if self.drive else 0.0
-
-    def loads(self, bike: Motorcycle, t: float, q, qd) -> LoadSet:
-        """All applied loads at time t for the stored state (x relative to x_ref)."""
-        return applied_loads(bike, q, qd, self.controls(t, q, qd[3], bike), self.g_star(t),
-                             road=self.road, x_offset=self.x_ref(t))
-
-    def controls(self, t: float, q, u: float, bike: Motorcycle) -> Controls:
-        """Controls at time t for the state q (x relative to x_ref) moving at u (m/s)."""
-        if self.controller is None:
-            return self.controls_const
-        dist = self.drive.x_ref(t) + q[3] - self.x2_0
-        return self.controller.controls(self.drive, t, dist, u, com_geometry(bike, q))
+def _loads(bike: Motorcycle, inp: Inputs, t: float, q, qd) -> LoadSet:
+    """All applied loads at time t for the stored state (x relative to x_ref)."""
+    x_ref = inp.x_ref(t)
+    c = inp.controls(t, x_ref + q[3], qd[3], com_geometry(bike, q))
+    return applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road, x_offset=x_ref)
 
 
-def _rhs(model: Model, inp: _Inputs, progress=None):
+def _rhs(model: Model, inp: Inputs, progress=None):
     def f(t, y):
         if progress is not None:
             progress(t)
         q, qd = y[:10], y[10:]
-        qdd, _ = model.accelerations(q, qd, inp.loads(model.bike, t, q, qd))
+        qdd, _ = model.accelerations(q, qd, _loads(model.bike, inp, t, q, qd))
         dq = qd.copy()
         dq[IX] -= inp.u_ref(t)
         return np.concatenate([dq, qdd])
     return f
 
 
-def integrate(model: Model, q0, qd0, t_eval, inp: _Inputs, *, method: str = "RK45",
+def integrate(model: Model, q0, qd0, t_eval, inp: Inputs, *, method: str = "RK45",
               rtol: float = 1e-7, atol: float = 1e-9, progress=None):
     """solve_ivp on the stabilised system; returns the scipy solution (x stored as x - x_ref).
     ``progress``: None or a callable of the simulated time (s), called at every evaluation."""
@@ -311,7 +290,7 @@ def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
     model = Model.build(bike, **({"baumgarte": kw.pop("baumgarte")} if "baumgarte" in kw else {}))
     t = output_times(0.0, t_end, dt_out)
     sol = integrate(model, np.asarray(q0, float), np.asarray(qd0, float), t,
-                    _Inputs(None, None, g_star, controls, 0.0, road), **kw)
+                    Inputs(g_const=g_star, controls_const=controls, road=road), **kw)
     return sol.t, sol.y[:10].T, sol.y[10:].T
 
 
@@ -338,7 +317,7 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     ctrl = SpeedController.for_bike(bike)
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
     q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0)
-    inp = _Inputs(drive, ctrl, 0.0, NO_CONTROLS, float(q0[3]), road)
+    inp = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
     t = output_times(drive.t0, drive.t1, dt_out)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol,
                     progress=progress)
@@ -351,11 +330,11 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     return res
 
 
-def _collect(model: Model, inp: _Inputs, t, q, qd) -> InplaneResult:
+def _collect(model: Model, inp: Inputs, t, q, qd) -> InplaneResult:
     """Outputs of a run at the times t from states (x stored as x - x_ref)."""
     rows = []
     for k, tk in enumerate(t):
-        ls = inp.loads(model.bike, tk, q[k], qd[k])
+        ls = _loads(model.bike, inp, tk, q[k], qd[k])
         kin = ls.kin
         rows.append((kin.stroke_f, kin.stroke_r, kin.arm_angle, kin.pitch, ls.Nf, ls.Nr, ls.Sf,
                      ls.Sr, ls.Tc, ls.tau_f, ls.tau_r, qd[k, 3], inp.u_ref(tk), inp.g_star(tk),
