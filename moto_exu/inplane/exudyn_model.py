@@ -697,8 +697,8 @@ class SolverOptions:
 
     The default step, 1/1200 s, is the one that meets the validation tolerances against the
     hand-written engine over the whole simple-circuit lap, tyre lifts, touchdowns and
-    suspension stops included, with a margin of two (docs/inplane-validation.md: the error
-    is second order in dt; 2.5 ms suffices on flat ground without such events).
+    suspension stops included, with a margin of at least 1.6 (docs/inplane-validation.md: the
+    error is second order in dt; 2.5 ms suffices on flat ground without such events).
     """
 
     dt: float = 1.0 / 1200.0  # s, fixed time step
