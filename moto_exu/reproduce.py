@@ -131,6 +131,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     )
 
     man = ManoeuvreResult.load(man_dir)
+    bike = load_bike(man.meta["bike"]["name"])
     spec = outcome.spec
     track = load_track(spec.track)
     if spec.segment_m is not None:
@@ -140,7 +141,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     figs += list(plot_inplane(exu, out / "figures"))
     figs += list(plot_engine_comparison(
         inplane["exudyn-reference"], inplane["handwritten-reference"], out / "figures",
-        validation_tolerances(load_bike(man.meta["bike"]["name"]))))
+        validation_tolerances(bike)))
     rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
     timings["figures + recording"] = time.perf_counter() - t1
     _log(f"figures: {len(figs)} files; recording {rrd}", t0)
@@ -151,8 +152,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     agreement = engine_differences(inplane["exudyn-reference"],
                                    inplane["handwritten-reference"])
     timings["total"] = time.perf_counter() - t0
-    report = write_report(out, man, outcome, inplane, agreement, timings,
-                          load_bike(man.meta["bike"]["name"]))
+    report = write_report(out, man, outcome, inplane, agreement, timings, bike)
     _log(f"report: {report}", t0)
     print(f"lap time {man.lap_time:.3f} s (paper {PAPER_LAP_S} s); "
           f"sweep {outcome.summary()}; engines agree: "
