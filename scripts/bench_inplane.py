@@ -101,8 +101,6 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=5, help="Exudyn runs (median reported)")
     ap.add_argument("--hand-runs", type=int, default=3, help="hand-written runs")
     ap.add_argument("--dt", type=float, default=SolverOptions.dt, help="Exudyn time step, s")
-    ap.add_argument("--jacobian-every", type=int, default=SolverOptions.jacobian_every,
-                    help="steps between refreshes of the tyre derivatives")
     ap.add_argument("--validate", action="store_true", help="print the validation table")
     ap.add_argument("--manoeuvre", help="saved manoeuvre directory (default: the synthetic one)")
     args = ap.parse_args()
@@ -114,10 +112,11 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")
     print(f"load average before: {os.getloadavg()[0]:.2f}")
-    opt = SolverOptions(dt=args.dt, jacobian_every=args.jacobian_every)
+    opt = SolverOptions(dt=args.dt)
     med_e, cpu_e, all_e, res_e = timed(lambda: simulate_exudyn(bike, man, opt=opt), args.runs)
-    print(f"exudyn (dt = {args.dt * 1e3:.4g} ms, tyre derivatives every {opt.jacobian_every} "
-          f"steps): median wall {med_e:.2f} s, CPU {cpu_e:.2f} s; runs "
+    print(f"exudyn (dt = {args.dt * 1e3:.4g} ms, {res_e.meta['newton_iterations']} Newton "
+          f"iterations in {res_e.meta['steps']} steps): median wall {med_e:.2f} s, "
+          f"CPU {cpu_e:.2f} s; runs "
           + " ".join(f"{t:.2f}" for t in all_e))
     med_h, cpu_h, all_h, res_h = timed(lambda: simulate_handwritten(bike, man), args.hand_runs)
     print(f"handwritten (RK45, rtol 1e-7): median wall {med_h:.2f} s, CPU {cpu_h:.2f} s; runs "

@@ -10,29 +10,26 @@ Every force law comes from :mod:`moto_exu.inplane.forces`; this module only deci
 load enters Exudyn:
 
 - fork and rear suspension: ``ObjectConnectorLinearSpringDamper`` along the fork axis and
-  ``ObjectConnectorTorsionalSpringDamper`` about the pivot, with the parameter values of the
-  shared law. Where the law is not linear (progressive spring, stops) the connector carries
-  its tangent (numerical slope of the shared law, offset and preload reproducing the law's
-  force) at the stroke extrapolated to the step's end;
-- tyre radial load: ``ObjectConnectorCartesianSpringDamper`` (vertical stiffness and damping
-  only) from the ground to each wheel centre, on while the law gives a load at the state
-  extrapolated to the step's end; over a road its offset follows the road there;
-- tyre longitudinal force and rolling-resistance couple: one ``ObjectGenericODE2`` on the two
-  wheel nodes holding the shared law linearised each step in the wheels' positions and
-  velocities (force vector, damping and stiffness matrices), so that the stiff slip
-  dynamics stay implicit;
-- brakes: ``ObjectConnectorTorsionalSpringDamper`` (zero stiffness) between the brake carrier
-  and each wheel, with the shared law linearised in the relative spin;
+  ``ObjectConnectorTorsionalSpringDamper`` about the pivot, each with the shared suspension
+  law (spring, progressive or not, damper, stops) as a symbolic user function;
+- tyres: one ``ObjectGenericODE2`` on the two wheel nodes whose symbolic force user function
+  is the shared tyre law (radial load with lift-off, Magic-Formula longitudinal force,
+  rolling-resistance couple) at the wheel nodes' positions and velocities;
+- brakes: ``ObjectConnectorTorsionalSpringDamper`` between the brake carrier and each wheel,
+  the shared brake law of the relative spin as a symbolic user function;
 - chain tension, aerodynamic force: force-plus-couple loads at the bodies' centres of mass,
-  extrapolated linearly to the step's end; anti-dive: the fork connector's constant force;
+  set per step and extrapolated linearly to the step's end; anti-dive: a per-step input of
+  the fork's user function;
 - apparent gravity g*(t): ``LoadMassProportional`` on every body.
 
-All per-step values are computed once per time step in a pre-step function (one call of
-:func:`forces.applied_loads`); nothing Python runs inside Newton's iterations. Exudyn's
-generalized-alpha enforces the equations at the step's end, so time signals and the speed
-controller are evaluated there (the controller on the extrapolated state). What remains is
-a second-order error in dt; ``docs/inplane-validation.md`` measures it against the
-hand-written engine.
+The symbolic user functions (:mod:`moto_exu.inplane.exudyn_laws`) are expression trees of the
+same law functions, evaluated in C++ inside Newton's iterations: every state-dependent law acts
+at the step's end, nonlinearities included. Python runs once per step, in a pre-step function
+that sets the time signals (g*, the speed controller's demands), the brake demands, the road
+under each wheel and the chain and aerodynamic loads. Exudyn's generalized-alpha enforces the
+equations at the step's end, so those are evaluated there (the controller on the extrapolated
+state). What remains is a second-order error in dt; ``docs/inplane-validation.md`` measures it
+against the hand-written engine.
 """
 
 from __future__ import annotations
@@ -45,7 +42,7 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ei
 
-from moto_exu.inplane import forces
+from moto_exu.inplane import exudyn_laws, forces
 from moto_exu.inplane.drive import Drive, Inputs, SpeedController, com_geometry
 from moto_exu.inplane.forces import NO_CONTROLS, Controls, LoadSet
 from moto_exu.inplane.handwritten import Model, configuration, constraints, trim
@@ -54,12 +51,6 @@ from moto_exu.params import Motorcycle
 
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
 EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the CoM
-TYRE_ITEMS = ("tyre_r", "tyre_f")  # the radial connectors, rear then front
-FD_STROKE = 1e-7  # m, step of the numerical slope of the suspension laws
-FD_RATE = 1e-6  # m/s or rad/s, step of the numerical derivatives of tyre and brake laws
-FD_HEIGHT = 1e-7  # m, step of the tyre laws' derivative in the wheel height
-TYRE_STEPS = np.array([FD_HEIGHT, FD_HEIGHT, FD_RATE, FD_RATE, FD_RATE])  # x y vx vy w
-TYRE_DIAG = np.diag(TYRE_STEPS)
 
 
 # ---------------------------------------------------------------- geometry and coordinates
@@ -144,6 +135,8 @@ class ExudynModel:
     arm_ref: float  # rad, world angle of P2 -> G1 in the reference configuration
     items: dict[str, int] = field(default_factory=dict)
     loads: dict[str, int] = field(default_factory=dict)
+    inputs: exudyn_laws.StepInputs = field(default_factory=exudyn_laws.StepInputs)
+    user_functions: exudyn_laws.UserFunctions | None = None  # kept alive with the model
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Current absolute node coordinates and velocities (12,) each, node order."""
@@ -207,13 +200,14 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
     m.items["fork_slide"] = mbs.AddObject(ei.ObjectJointPrismatic2D(
         markerNumbers=[mk["front"], mk["frame_axis"]], axisMarker0=[-se, ce, 0.0],
         normalMarker1=[ce, se, 0.0], constrainRotation=False))
+    # the laws are the user functions (exudyn_laws); stiffness and damping are not used
     m.items["fork"] = mbs.AddObject(ei.ObjectConnectorLinearSpringDamper(
         markerNumbers=[mk["frame_axis"], mk["front"]], axisMarker0=[-se, ce, 0.0],
-        stiffness=ip.fork_k, damping=ip.fork_c, offset=ip.fork_z_ext, force=ip.fork_preload))
+        stiffness=ip.fork_k, damping=ip.fork_c))
     l2 = ip.l12 ** 2
     m.items["shock"] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
         markerNumbers=[mk["frame_P2"], mk["arm_P2"]], stiffness=ip.shock_k * l2,
-        damping=ip.shock_c * l2, offset=0.0, torque=-ip.l12 * ip.shock_preload))
+        damping=ip.shock_c * l2))
     for name, (carrier, wheel) in {"brake_f": (mk["frame_G4"], mk["front"]),
                                    "brake_r": (mk["arm_G1"], mk["rear"])}.items():
         m.items[name] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
@@ -222,21 +216,13 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
 
 
 def _add_tyres_and_loads(m: ExudynModel) -> None:
-    """Tyre radial connectors, the linearised tyre-force element, loads and g*."""
-    mbs, bike = m.mbs, m.bike
-    ip, gp = bike.inplane, bike.gross
-    ground = mbs.AddObject(ei.ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
-    mg = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
-    for name, body, R, k, c in (("tyre_r", 1, gp.R_r, ip.tyre_k_r, ip.tyre_c_r),
-                                ("tyre_f", 4, gp.R_f, ip.tyre_k_f, ip.tyre_c_f)):
-        mw = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=m.bodies[body]))
-        m.items[name] = mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
-            markerNumbers=[mg, mw], stiffness=[0.0, k, 0.0], damping=[0.0, c, 0.0],
-            offset=[0.0, R, 0.0]))
-    z6 = np.zeros((6, 6))
-    m.items["tyre_slip"] = mbs.AddObject(ei.ObjectGenericODE2(
-        nodeNumbers=[m.nodes[1], m.nodes[4]], massMatrix=z6, stiffnessMatrix=z6,
-        dampingMatrix=z6, forceVector=np.zeros(6)))
+    """The tyre elements (one per wheel), per-step loads and g*."""
+    mbs, gp = m.mbs, m.bike.gross
+    z3 = np.zeros((3, 3))
+    for name, body in (("tyre_r", 1), ("tyre_f", 4)):
+        m.items[name] = mbs.AddObject(ei.ObjectGenericODE2(
+            nodeNumbers=[m.nodes[body]], massMatrix=z3, stiffnessMatrix=z3, dampingMatrix=z3,
+            forceVector=np.zeros(3)))
     for b in BODIES:
         mm = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=m.bodies[b]))
         m.loads[f"gravity_{b}"] = mbs.AddLoad(ei.LoadMassProportional(
@@ -261,6 +247,10 @@ def build_model(bike: Motorcycle) -> ExudynModel:
     _add_joints_and_suspensions(m, q_ref, pos0)
     _add_tyres_and_loads(m)
     mbs.Assemble()
+    gravity = [m.loads[f"gravity_{b}"] for b in BODIES]
+    m.user_functions = exudyn_laws.attach(mbs, m.items, gravity, bike, (pos0[1], pos0[10]),
+                                          m.inputs)
+    mbs.Assemble()
     return m
 
 
@@ -270,67 +260,6 @@ def degrees_of_freedom(m: ExudynModel) -> int:
 
 
 # ---------------------------------------------------------------- inputs and per-step update
-
-def _elastic_tangent(stroke: float, k, preload, travel, k_stop, prog) -> tuple[float, float]:
-    """(force, slope) of the shared suspension law without damping, N and N/m."""
-    s = np.array([stroke, stroke - FD_STROKE, stroke + FD_STROKE])
-    f = forces.suspension_force(s, 0.0, k, 0.0, preload, travel, k_stop, prog)
-    return float(f[0]), float((f[2] - f[1]) / (2.0 * FD_STROKE))
-
-
-def _is_linear(stroke: float, travel: float, prog: float) -> bool:
-    """True where the shared suspension law is exactly the connector's linear law."""
-    return prog == 0.0 and FD_STROKE < stroke < travel - FD_STROKE
-
-
-@dataclass(frozen=True)
-class _TyreConstants:
-    """Tyre-law constants: arrays repeated for the five perturbed evaluations of each wheel
-    (rear first), and per-wheel Python floats for the per-step scalar calls."""
-
-    R: np.ndarray
-    k: np.ndarray
-    c: np.ndarray
-    R_list: tuple[float, float]  # rolling radii (rear, front), m
-    k_list: tuple[float, float]  # radial stiffness, N/m
-    c_list: tuple[float, float]  # radial damping, N s/m
-    band: float  # m, deflection over which the radial damping builds up
-
-    @classmethod
-    def of(cls, bike: Motorcycle) -> _TyreConstants:
-        ip, gp = bike.inplane, bike.gross
-        R, k, c = (gp.R_r, gp.R_f), (ip.tyre_k_r, ip.tyre_k_f), (ip.tyre_c_r, ip.tyre_c_f)
-        return cls(np.repeat(R, 5), np.repeat(k, 5), np.repeat(c, 5), R, k, c,
-                   ip.tyre_damping_band)
-
-
-def _ground(road, x: float) -> tuple[float, float]:
-    """Road height (m) and slope (1) at x; flat ground without a road."""
-    return (0.0, 0.0) if road is None else (road.height(x), road.slope(x))
-
-
-def _tyre_jacobians(bike: Motorcycle, tc: _TyreConstants, base: np.ndarray, pos, vel,
-                    road) -> np.ndarray:
-    """Derivatives of the shared tyre laws' longitudinal force S (N) and rolling couple M
-    (N m) of both wheels in (x, y, vx, vy, omega), by one-sided differences from ``base``
-    ((2, 2): S and M of rear and front at the current state). Returns (2, 2, 5)."""
-    ip, gp = bike.inplane, bike.gross
-    state = np.array([[pos[0], pos[1], vel[0], vel[1], vel[2]],
-                      [pos[9], pos[10], vel[9], vel[10], vel[11]]])
-    X = (state[:, None, :] + TYRE_DIAG).reshape(10, 5)
-    h = np.zeros(10)
-    dh = np.zeros(10)
-    if road is not None:
-        for i in range(10):
-            h[i], dh[i] = _ground(road, X[i, 0])
-    N = forces.tyre_normal_force(tc.R - X[:, 1] + h, dh * X[:, 2] - X[:, 3], tc.k, tc.c,
-                                 tc.band)
-    kappa = forces.longitudinal_slip(X[:, 2], X[:, 4], tc.R, ip.v_reg)
-    S = forces.longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E)
-    M = forces.rolling_resistance_torque(N, X[:, 4], tc.R, gp.f_roll, ip.v_reg)
-    SM = np.array([S.reshape(2, 5), M.reshape(2, 5)]).transpose(1, 0, 2)
-    return (SM - base[:, :, None]) / TYRE_STEPS
-
 
 class StepUpdater:
     """Pre-step function: evaluates the shared loads once per step and writes them into the
@@ -345,24 +274,20 @@ class StepUpdater:
     """
 
     def __init__(self, model: ExudynModel, inputs: Inputs, dt: float, dt_out: float,
-                 jacobian_every: int = 1, t0: float = 0.0, solver=None):
+                 t0: float = 0.0, solver=None):
         self.m, self.inp, self.dt, self.dt_out, self.t0 = model, inputs, dt, dt_out, t0
         self.solver = solver  # Exudyn dynamic solver (current step size), None: fixed dt
-        self.jac_every, self.steps, self.dSM = jacobian_every, 0, None
         self.n_out = 0  # outputs written so far (next output time t0 + n_out dt_out)
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
         self.qrows: list[tuple[float, ...]] = []
-        self._last = {}  # last values written, to skip unchanged writes
-        self.tyre = _TyreConstants.of(model.bike)
-        # tyre element: K, D, f of the wheel nodes (x, y, theta) x 2
-        self.K, self.D, self.f = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
-        self.ref = model.ref_pos.tolist()
         self._start = None  # (t, pos, vel) at the current step's start
         self.stats: dict[str, int] = {}
         self.progress = None  # None or a callable of the simulated time, s (per output)
         # explicit loads at the previous and the current step start: (t, aero, chain per N)
         self._explicit_hist = (None, None)
+        self.jacobian_after: int | None = None
+        self._newton_count = 0
 
     def step_size(self) -> float:
         """Size of the step being taken, s."""
@@ -372,19 +297,30 @@ class StepUpdater:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
         still the one at the step's start t - h."""
         h = self.step_size()
+        self._jacobian_policy()
         self.update(t - h, h)
         return True
 
+    def _jacobian_policy(self) -> None:
+        """Ask for a new Newton Jacobian when the last step needed more than
+        ``jacobian_after`` iterations (None: leave it to the solver's settings)."""
+        if self.solver is None or self.jacobian_after is None:
+            return
+        n = self.solver.it.newtonStepsCount
+        if n - self._newton_count > self.jacobian_after:
+            self.solver.conv.jacobianUpdateRequested = True
+        self._newton_count = n
+
     def update(self, t: float, h: float | None = None, record: bool = True,
-               advance: bool = True) -> LoadSet:
+               advance: bool = True) -> forces.Kinematics:
         """Write all per-step values for the step [t, t + h] (h: default ``dt``); returns the
-        loads used. ``record``: write the outputs due up to t; ``advance``: t starts a new
-        step (False for an evaluation that is not a step, like the one before the run).
+        kinematics at the step's start. ``record``: write the outputs due up to t;
+        ``advance``: t starts a new step (False for an evaluation that is not a step, like
+        the one before the run).
 
         Exudyn's generalized-alpha enforces the equations at the step's end, so time signals
         (g*, controls) are taken at t + h, the controller seeing the pivot's position and
-        speed extrapolated to t + h with its current speed and acceleration; state-dependent
-        loads are linearised about the state at t.
+        speed extrapolated to t + h with its current speed and acceleration.
         """
         m = self.m
         h = self.dt if h is None else h
@@ -395,33 +331,31 @@ class StepUpdater:
         q_end = q + qd * h  # the guard's geometry at the step's end (slow: first order)
         c = self.inp.controls(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
                               com_geometry(m.bike, q_end))
-        ls = forces.applied_loads(m.bike, q, qd, c, self.inp.g_star(t + h), road=self.inp.road)
+        kin = forces.kinematics(m.bike, q, qd)
         new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
         if record and new_step:
-            self._record_until(t, pos, vel, q, qd, ls)
+            self._record_until(t, pos, vel, q, qd)
         if new_step:
             self._start = (t, pos, vel)
-        self._gravity(self.inp.g_star(t + h))
-        self._explicit(ls, pos, t, h, new_step)
-        self._suspensions(ls, h)
-        self._brakes(c, vel)
-        self._tyres(ls, pos, vel, acc, h)
-        return ls
+        self.m.inputs.set("g_star", self.inp.g_star(t + h))
+        self._explicit(kin, c.Tc, pos, t, h, new_step)
+        self._step_inputs(kin, c, pos, vel, acc, h)
+        return kin
 
     def finish(self, t: float) -> None:
         """Write the outputs due up to the run's end time t (s) from the final state."""
         pos, vel = self.m.state()
         q, qd = natural_coordinates(self.m.bike, pos, vel)
-        self._record_until(t, pos, vel, q, qd, None)
+        self._record_until(t, pos, vel, q, qd)
 
-    def _record_until(self, t: float, pos, vel, q, qd, ls: LoadSet | None) -> None:
+    def _record_until(self, t: float, pos, vel, q, qd) -> None:
         """Outputs at the grid times in (previous step start, t]: the state itself at t, the
         cubic Hermite interpolant of the node coordinates between the two step starts. A step
         end within eps of a grid time (rounding of the solver's time) counts as that time."""
         eps = 1e-6 * self.dt
         while (t_o := self.t0 + self.dt_out * self.n_out) <= t + eps:
             if abs(t_o - t) <= eps or self._start is None:
-                self.record(t_o, q, qd, ls)
+                self.record(t_o, q, qd)
             else:
                 self.record(t_o, *natural_coordinates(self.m.bike,
                                                        *self._hermite(t_o, t, pos, vel)))
@@ -447,40 +381,18 @@ class StepUpdater:
         ox, oy = _frame_offset(self.m.bike, math.cos(pos[5]), math.sin(pos[5]))
         return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
 
-    def _set(self, key, kind: str, index: int, name: str, value) -> None:
-        """Write an item parameter unless it is unchanged."""
-        if self._last.get(key) == value:
-            return
-        self._last[key] = value
-        if kind == "load":
-            self.m.mbs.SetLoadParameter(index, name, value)
-        else:
-            self.m.mbs.SetObjectParameter(index, name, value)
-
-    def _gravity(self, g_star: float) -> None:
-        for b in BODIES:
-            self._set(("g", b), "load", self.m.loads[f"gravity_{b}"], "loadVector",
-                      [0.0, -g_star, 0.0])
-
-    def _explicit(self, ls: LoadSet, pos, t: float, h: float, new_step: bool) -> None:
+    def _explicit(self, kin: forces.Kinematics, Tc: float, pos, t: float, h: float,
+                  new_step: bool) -> None:
         """Chain and aerodynamic loads as force + couple at the CoMs of bodies 1 and 2.
 
         Both are evaluated at the step's start t; to stand for the step's end t + h they are
         extrapolated linearly from the previous step's start (second order): the aerodynamic
         wrench itself, the chain's wrench per newton of tension (its geometry) times the
-        tension for this step. The first step, and a step after the chain went slack,
-        use the current values.
+        tension Tc (N) for this step. The first step uses the current values.
         """
-        aero, chain = [0.0] * 6, [0.0] * 6  # (Fx, Fy, Mz) of body 1 then body 2
-        for ld in ls.loads:
-            if ld.name not in EXPLICIT_LOADS:
-                continue
-            j = 3 * (ld.body - 1)
-            (fx, fy), (px, py) = ld.force, ld.point
-            mz = (px - pos[j]) * fy - (py - pos[j + 1]) * fx + ld.torque
-            acc = aero if ld.name == "aero" else chain
-            acc[j], acc[j + 1], acc[j + 2] = acc[j] + fx, acc[j + 1] + fy, acc[j + 2] + mz
-        unit = [c / ls.Tc for c in chain] if ls.Tc > 0.0 else None
+        bike = self.m.bike
+        aero = self._wrenches([forces.aero_load(bike, kin)], pos)
+        unit = self._wrenches(forces.chain_loads(bike, kin, 1.0)[0], pos)
         prev, cur = self._explicit_hist
         if new_step:
             prev = cur
@@ -488,114 +400,51 @@ class StepUpdater:
         if prev is not None and t > prev[0]:
             r = h / (t - prev[0])
             aero = [a + r * (a - b) for a, b in zip(aero, prev[1], strict=True)]
-            if unit is not None and prev[2] is not None:
-                chain = [ls.Tc * (a + r * (a - b)) for a, b in zip(unit, prev[2], strict=True)]
-        w = [a + b for a, b in zip(aero, chain, strict=True)]
+            unit = [a + r * (a - b) for a, b in zip(unit, prev[2], strict=True)]
+        w = [a + Tc * b for a, b in zip(aero, unit, strict=True)]
         mbs, loads = self.m.mbs, self.m.loads
         for b, j in ((1, 0), (2, 3)):
             mbs.SetLoadParameter(loads[f"force_{b}"], "loadVector", [w[j], w[j + 1], 0.0])
             mbs.SetLoadParameter(loads[f"torque_{b}"], "loadVector", [0.0, 0.0, w[j + 2]])
 
-    def _suspensions(self, ls: LoadSet, h: float) -> None:
-        """Fork and rear connectors: the law's own linear parameters where it is linear over
-        the step, else its tangent at the stroke extrapolated to the step's end (so that a
-        stop reached within the step acts at the step's end)."""
-        ip, kin, items = self.m.bike.inplane, ls.kin, self.m.items
-        sf, sf_end = kin.stroke_f, kin.stroke_f + kin.stroke_rate_f * h
-        if _is_linear(sf, ip.fork_travel, 0.0) and _is_linear(sf_end, ip.fork_travel, 0.0):
-            params = (ip.fork_k, ip.fork_z_ext, ip.fork_preload + ls.F_anti_dive)
-        else:
-            f, k = _elastic_tangent(sf_end, ip.fork_k, ip.fork_preload, ip.fork_travel,
-                                    ip.fork_k_stop, 0.0)
-            params = (k, sf_end + ip.fork_z_ext, f + ls.F_anti_dive)
-        for name, v in zip(("stiffness", "offset", "force"), params, strict=True):
-            self._set(("fork", name), "obj", items["fork"], name, v)
-        l12, prog = ip.l12, ip.shock_prog
-        sr, sr_end = kin.stroke_r, kin.stroke_r + kin.stroke_rate_r * h
-        if _is_linear(sr, ip.shock_travel, prog) and _is_linear(sr_end, ip.shock_travel, prog):
-            params = (ip.shock_k * l12 ** 2, 0.0, -l12 * ip.shock_preload)
-        else:
-            f, k = _elastic_tangent(sr_end, ip.shock_k, ip.shock_preload, ip.shock_travel,
-                                    ip.shock_k_stop, prog)
-            params = (k * l12 ** 2, -sr_end / l12, -l12 * f)
-        for name, v in zip(("stiffness", "offset", "torque"), params, strict=True):
-            self._set(("shock", name), "obj", items["shock"], name, v)
+    @staticmethod
+    def _wrenches(loads, pos) -> list[float]:
+        """(Fx, Fy, Mz about the CoM) on body 1 then body 2 of loads on those bodies."""
+        w = [0.0] * 6
+        for ld in loads:
+            j = 3 * (ld.body - 1)
+            (fx, fy), (px, py) = ld.force, ld.point
+            w[j] += fx
+            w[j + 1] += fy
+            w[j + 2] += (px - pos[j]) * fy - (py - pos[j + 1]) * fx + ld.torque
+        return w
 
-    def _brakes(self, c: Controls, vel) -> None:
-        gp, ip = self.m.bike.gross, self.m.bike.inplane
-        for name, demand, w_rel, R in (("brake_f", c.MFf, vel[11] - vel[5], gp.R_f),
-                                       ("brake_r", c.MFr, vel[2] - vel[8], gp.R_r)):
-            item = self.m.items[name]
-            if demand == 0.0 and self._last.get((name, "t")) == 0.0:
-                continue
-            w = np.array([w_rel, w_rel + FD_RATE])
-            tau = forces.brake_torque(demand, w, R, ip.v_reg)
-            d = -float(tau[1] - tau[0]) / FD_RATE
-            self._set((name, "d"), "obj", item, "damping", d)
-            self._set((name, "v"), "obj", item, "velocityOffset", float(w_rel) if d else 0.0)
-            self._set((name, "t"), "obj", item, "torque", -float(tau[0]))
+    def _step_inputs(self, kin: forces.Kinematics, c: Controls, pos, vel, acc,
+                     h: float) -> None:
+        """The user functions' per-step inputs: brake demands, the anti-dive force (the
+        shared law at the step's brake couple) and, over a road, its height and slope under
+        each wheel at the position extrapolated to the step's end."""
+        ip, gp, si, road = self.m.bike.inplane, self.m.bike.gross, self.m.inputs, self.inp.road
+        tau_f = float(forces.brake_torque(c.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg))
+        si.set("MFf", float(c.MFf))
+        si.set("MFr", float(c.MFr))
+        si.set("F_anti_dive", float(forces.anti_dive_force(tau_f, gp.R_f, kin.axis[0],
+                                                           ip.anti_dive)))
+        if road is not None:
+            for wheel, k in (("r", 0), ("f", 9)):
+                x_end = pos[k] + (vel[k] + 0.5 * acc[k] * h) * h
+                si.set("h_" + wheel, float(road.height(x_end)))
+                si.set("dh_" + wheel, float(road.slope(x_end)))
 
-    def _tyres(self, ls: LoadSet, pos, vel, acc, dt: float) -> None:
-        m, tc, road = self.m, self.tyre, self.inp.road
-        Mr, Mf = (ld.torque for ld in ls.loads if ld.name in ("tyre_r", "tyre_f"))
-        base = ((ls.Sr, Mr), (ls.Sf, Mf))
-        if self.dSM is None or self.steps % self.jac_every == 0:
-            self.dSM = _tyre_jacobians(m.bike, tc, np.array(base), pos, vel, road).tolist()
-        self.steps += 1
-        dSM = self.dSM
-        p, v, a, ref = pos.tolist(), vel.tolist(), acc.tolist(), self.ref
-        K, D, f = self.K, self.D, self.f
-        for j, k in ((0, 0), (1, 9)):
-            # generalised force on the wheel's (x, y, theta): (S, 0, R S + M); rows x and
-            # theta differentiated in (x, y) and (vx, vy, w): K = -dF/dq, D = -dF/dv
-            R, (S0, M0), (dS, dM) = tc.R_list[j], base[j], dSM[j]
-            dT = [R * u + w for u, w in zip(dS, dM, strict=True)]
-            z = (p[k] - ref[k], p[k + 1] - ref[k + 1], v[k], v[k + 1], v[k + 2])
-            i = 3 * j
-            K[i, i], K[i, i + 1], K[i + 2, i], K[i + 2, i + 1] = -dS[0], -dS[1], -dT[0], -dT[1]
-            D[i, i], D[i, i + 1], D[i, i + 2] = -dS[2], -dS[3], -dS[4]
-            D[i + 2, i], D[i + 2, i + 1], D[i + 2, i + 2] = -dT[2], -dT[3], -dT[4]
-            f[i] = S0 - sum(u * w for u, w in zip(dS, z, strict=True))
-            f[i + 2] = R * S0 + M0 - sum(u * w for u, w in zip(dT, z, strict=True))
-            # radial connector on while the shared law gives a load at the state extrapolated
-            # to the step's end, with the law's damping there; over a road its offset follows
-            # the road there
-            vx, vy = v[k] + a[k] * dt, v[k + 1] + a[k + 1] * dt
-            xe = p[k] + (v[k] + 0.5 * a[k] * dt) * dt
-            ye = p[k + 1] + (v[k + 1] + 0.5 * a[k + 1] * dt) * dt
-            h, dh = _ground(road, xe)
-            d_end, c = R - ye + h, tc.c_list[j]
-            on = forces.tyre_normal_force(d_end, dh * vx - vy, tc.k_list[j], c, tc.band) > 0.0
-            name = TYRE_ITEMS[j]
-            self._set((name, "on"), "obj", m.items[name], "activeConnector", on)
-            c_end = forces.tyre_damping(d_end, c, tc.band)
-            if on:
-                self._set((name, "c"), "obj", m.items[name], "damping", [0.0, c_end, 0.0])
-            if road is not None:
-                self._set((name, "off"), "obj", m.items[name], "offset", [0.0, R + h, 0.0])
-                f[i + 1] = c_end * dh * vx if on else 0.0
-        item = m.items["tyre_slip"]
-        m.mbs.SetObjectParameter(item, "stiffnessMatrix", K)
-        m.mbs.SetObjectParameter(item, "dampingMatrix", D)
-        m.mbs.SetObjectParameter(item, "forceVector", f)
-
-    def record(self, t: float, q, qd, ls: LoadSet | None = None) -> None:
-        """Store the outputs at time t (s) from the natural state (controls and g* at t).
-
-        ``ls``: the step's loads at this state (controls at t + dt), if at hand: then only
-        the control-dependent outputs (chain tension, brake couples) are re-evaluated with
-        the controls at t, through the same laws.
-        """
+    def record(self, t: float, q, qd) -> None:
+        """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
         inp, bike = self.inp, self.m.bike
         c = inp.controls(t, q[3], qd[3], com_geometry(bike, q))
-        if ls is None:
-            ls = forces.applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road)
-        kin, gp, v_reg = ls.kin, bike.gross, bike.inplane.v_reg
-        tau_f = float(forces.brake_torque(c.MFf, kin.omega4 - kin.omega2, gp.R_f, v_reg))
-        tau_r = float(forces.brake_torque(c.MFr, kin.omega1 - kin.omega3, gp.R_r, v_reg))
+        ls = forces.applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road)
+        kin = ls.kin
         self.states.append((np.array(q), np.array(qd)))
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
-                          kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, tau_f, tau_r,
+                          kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, ls.tau_f, ls.tau_r,
                           qd[3], inp.u_ref(t), inp.g_star(t),
                           float(np.max(np.abs(constraints(bike, q))))))
         xr = inp.drive.x_ref(t) if inp.drive else 0.0  # stored x relative to x_ref (result.py)
@@ -654,39 +503,40 @@ def _lock_rigid_motion(m: ExudynModel) -> None:
     mbs.Assemble()
 
 
-def static_equilibrium_exudyn(bike: Motorcycle, g_star: float, *, sweeps: int = 8,
-                              tol: float = 1e-12) -> np.ndarray:
-    """Configuration q (natural coordinates) at rest under constant apparent gravity g_star
-    (m/s^2), by Exudyn's static solver.
+def _static_start(bike: Motorcycle, deflection: float = 0.004) -> np.ndarray:
+    """Start of the static solve: both suspensions at a quarter of their travel, the frame
+    pitched so that both tyres are compressed by ``deflection`` (m)."""
+    ip, gp = bike.inplane, bike.gross
+    alpha = ip.shock_alpha_ext - 0.25 * ip.shock_travel / ip.l12
+    z = ip.fork_z_ext + 0.25 * ip.fork_travel
+    pitch = 0.0
+    for _ in range(2):  # the wheels' height difference moves little with the pitch
+        q = configuration(bike, 0.0, 0.0, pitch, alpha, z)
+        pitch -= math.atan2((q[8] - gp.R_f) - (q[1] - gp.R_r), q[7] - q[0])
+    q = configuration(bike, 0.0, 0.0, pitch, alpha, z)
+    q[[1, 4, 8]] += gp.R_r - deflection - q[1]
+    return q
 
-    The rear axle's x and the wheel spins are locked; both tyres are in contact. Nonlinear
-    suspension laws enter through their tangents, so the solve is repeated with the tangents
-    refreshed until the strokes change by less than ``tol`` (m).
+
+def static_equilibrium_exudyn(bike: Motorcycle, g_star: float) -> np.ndarray:
+    """Configuration q (natural coordinates) at rest under constant apparent gravity g_star
+    (m/s^2), by Exudyn's static solver (the laws' user functions as in the time runs).
+
+    The rear axle's x and the wheel spins are locked; the start has both tyres in contact.
     """
-    ip = bike.inplane
     m = build_model(bike)
     _lock_rigid_motion(m)
-    q = configuration(bike, 0.0, bike.gross.R_r + ip.l12 * math.sin(ip.shock_alpha_ext), 0.0,
-                      ip.shock_alpha_ext - 0.25 * ip.shock_travel / ip.l12,
-                      ip.fork_z_ext + 0.25 * ip.fork_travel)
-    upd = StepUpdater(m, Inputs(g_const=g_star), 0.0, 1.0)
+    q = _static_start(bike)
+    m.set_initial_state(q, np.zeros(10))
+    StepUpdater(m, Inputs(g_const=g_star), 0.0, 1.0).update(0.0, record=False)
     sim = exu.SimulationSettings()
     sim.staticSolver.verboseMode = 0
+    sim.staticSolver.newton.relativeTolerance = 1e-13
+    sim.staticSolver.newton.absoluteTolerance = 1e-12
     sim.solution.file.write = False
-    last = None
-    for _ in range(sweeps):
-        m.set_initial_state(q, np.zeros(10))
-        ls = upd.update(0.0, record=False)
-        for name in ("tyre_r", "tyre_f"):
-            m.mbs.SetObjectParameter(m.items[name], "activeConnector", True)
-        if not m.mbs.SolveStatic(sim):
-            raise RuntimeError("Exudyn static solver failed")
-        q, _ = m.natural_state()
-        strokes = np.array([ls.kin.stroke_f, ls.kin.stroke_r])
-        if last is not None and np.max(np.abs(strokes - last)) < tol:
-            break
-        last = strokes
-    return q
+    if not m.mbs.SolveStatic(sim):
+        raise RuntimeError("Exudyn static solver failed")
+    return m.natural_state()[0]
 
 
 # ---------------------------------------------------------------- running
@@ -705,7 +555,8 @@ class SolverOptions:
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-8  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval
-    jacobian_every: int = 1  # steps between refreshes of the tyre laws' derivatives
+    jacobian_per_step: bool = True  # modified Newton: new Jacobian every step (else on need)
+    jacobian_after: int = 2  # without per-step Jacobians: new one after a step of more iterations
 
 
 def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.SimulationSettings:
@@ -717,7 +568,7 @@ def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.Simula
     ti.generalizedAlpha.spectralRadius = opt.spectral_radius
     ti.newton.relativeTolerance = opt.newton_rtol
     ti.newton.useModifiedNewton = True
-    ti.newton.modifiedNewtonJacUpdatePerStep = True
+    ti.newton.modifiedNewtonJacUpdatePerStep = opt.jacobian_per_step
     sim.solution.file.write = False
     sim.solution.sensors.writePeriod = t1 - t0
     sim.show.statistics = False
@@ -732,8 +583,9 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
     the recorded outputs (rows and natural states every ``opt.dt_out``) and step counts.
     ``progress``: None or a callable of the simulated time (s), called at every output."""
     solver = exu.MainSolverImplicitSecondOrder()
-    upd = StepUpdater(model, inputs, opt.dt, opt.dt_out, opt.jacobian_every, t0, solver)
+    upd = StepUpdater(model, inputs, opt.dt, opt.dt_out, t0, solver)
     upd.progress = progress
+    upd.jacobian_after = None if opt.jacobian_per_step else opt.jacobian_after
     model.set_initial_state(q0, qd0)
     upd.update(t0, record=False, advance=False)  # initial accelerations see the loads at t0
     model.mbs.SetPreStepUserFunction(upd)

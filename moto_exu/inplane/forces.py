@@ -1,12 +1,15 @@
 """In-plane force laws, written once for both engines (hand-written and Exudyn).
 
-Each law is a pure numpy function of kinematic quantities and parameter values (scalars or
-arrays, SI units). :func:`applied_loads` evaluates all of them from the ten natural coordinates
-and returns every force and couple on each body in world axes with its point of application;
-both engines apply exactly that list. Conventions: x forward, y up, counter-clockwise angles
-and torques; a wheel rolling forward spins at a negative rate; strokes > 0 in compression;
-suspension forces > 0 when they extend. Coordinates ``q`` (and rates ``qd``) are ordered
-``x1, y1, theta1, x2, y2, c2, s2, x4, y4, theta4`` (:data:`COORDS`).
+Each law is a pure function of kinematic quantities and parameter values (scalars or arrays,
+SI units) written against a small namespace of elementary functions, ``ops``: numpy's by
+default (:data:`NUMPY`), Exudyn's symbolic ones in the Exudyn engine's user functions
+(:mod:`moto_exu.inplane.exudyn_laws`). :func:`applied_loads` evaluates all of them from the
+ten natural coordinates and returns every force and couple on each body in world axes with its
+point of application; the hand-written engine applies exactly that list, the Exudyn engine the
+same laws through its connectors and user functions. Conventions: x forward, y up,
+counter-clockwise angles and torques; a wheel rolling forward spins at a negative rate;
+strokes > 0 in compression; suspension forces > 0 when they extend. Coordinates ``q`` (and
+rates ``qd``) are ordered ``x1, y1, theta1, x2, y2, c2, s2, x4, y4, theta4`` (:data:`COORDS`).
 """
 
 from __future__ import annotations
@@ -22,9 +25,26 @@ COORDS = ("x1", "y1", "theta1", "x2", "y2", "c2", "s2", "x4", "y4", "theta4")
 BODIES = {1: "rear wheel", 2: "frame+rider", 3: "swingarm", 4: "front wheel"}
 
 
+@dataclass(frozen=True)
+class Ops:
+    """The elementary functions the force laws use (elementwise for arrays)."""
+
+    sin: object
+    atan: object
+    sqrt: object
+    tanh: object
+    abs: object
+    minimum: object  # minimum(a, b)
+    maximum: object  # maximum(a, b)
+    where: object  # where(condition, a, b)
+
+
+NUMPY = Ops(np.sin, np.arctan, np.sqrt, np.tanh, np.abs, np.minimum, np.maximum, np.where)
+
+
 # ---------------------------------------------------------------- elementary force laws
 
-def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0):
+def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0, ops=NUMPY):
     """Unilateral radial tyre load N, N: k d + c_d d' while in contact (d > 0), never pulling.
 
     deflection d = R - (wheel centre height), m; deflection_rate d', m/s; k N/m; c N s/m.
@@ -38,9 +58,9 @@ def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0):
             return 0.0
         cd = c * min(deflection / band, 1.0) if band > 0.0 else c
         return max(k * deflection + cd * deflection_rate, 0.0)
-    d = np.asarray(deflection, dtype=float)
-    cd = c * np.minimum(d / band, 1.0) if band > 0.0 else c
-    return np.where(d > 0.0, np.maximum(k * d + cd * deflection_rate, 0.0), 0.0)
+    d = np.asarray(deflection, dtype=float) if ops is NUMPY else deflection
+    cd = c * ops.minimum(d / band, 1.0) if band > 0.0 else c
+    return ops.where(d > 0.0, ops.maximum(k * d + cd * deflection_rate, 0.0), 0.0)
 
 
 def tyre_damping(deflection, c, band):
@@ -58,33 +78,33 @@ def tyre_elastic_energy(deflection, k):
     return 0.5 * k * d * d
 
 
-def longitudinal_slip(v_centre, omega, radius, v_reg):
+def longitudinal_slip(v_centre, omega, radius, v_reg, ops=NUMPY):
     """Longitudinal slip kappa = (-omega R - v) / sqrt(v^2 + v_reg^2), 1 (> 0 in traction).
 
     v_centre: forward velocity of the wheel centre, m/s; omega: wheel spin (counter-clockwise),
     rad/s; radius: rolling radius R, m; v_reg: regularising speed at standstill, m/s.
     """
-    return (-omega * radius - v_centre) / np.sqrt(v_centre * v_centre + v_reg * v_reg)
+    return (-omega * radius - v_centre) / ops.sqrt(v_centre * v_centre + v_reg * v_reg)
 
 
-def longitudinal_force(kappa, load, B, C, D, E):
+def longitudinal_force(kappa, load, B, C, D, E, ops=NUMPY):
     """Magic-Formula longitudinal force S = N D sin(C atan(B k - E (B k - atan(B k)))), N."""
     bk = B * kappa
-    return load * D * np.sin(C * np.arctan(bk - E * (bk - np.arctan(bk))))
+    return load * D * ops.sin(C * ops.atan(bk - E * (bk - ops.atan(bk))))
 
 
-def rolling_resistance_torque(load, omega, radius, f_roll, v_reg):
+def rolling_resistance_torque(load, omega, radius, f_roll, v_reg, ops=NUMPY):
     """Rolling resistance couple on a wheel, N m: f N R, opposing the spin (smooth sign).
 
     Rolling forward (omega < 0) gives a positive (counter-clockwise) couple.
     """
-    return f_roll * load * radius * np.tanh(-omega * radius / v_reg)
+    return f_roll * load * radius * ops.tanh(-omega * radius / v_reg)
 
 
-def brake_torque(demand, omega_rel, radius, v_reg):
+def brake_torque(demand, omega_rel, radius, v_reg, ops=NUMPY):
     """Brake couple on a wheel, N m: the demand (>= 0, N m) opposing the wheel's spin relative
     to the brake carrier, omega_rel rad/s, smoothed over the rim speed v_reg (m/s)."""
-    return demand * np.tanh(-omega_rel * radius / v_reg)
+    return demand * ops.tanh(-omega_rel * radius / v_reg)
 
 
 def aero_force(v_x, rho, CdA, CzA):
@@ -96,11 +116,11 @@ def aero_force(v_x, rho, CdA, CzA):
     return -CdA * q, CzA * np.abs(q)
 
 
-def stop_force(stroke, travel, k_stop):
+def stop_force(stroke, travel, k_stop, ops=NUMPY):
     """Elastic stops, N (> 0 extends): k_stop(s - travel) past the bump stop, k_stop s past
     top-out (s < 0), zero in between. stroke s and travel in m, k_stop N/m."""
-    s = np.asarray(stroke, dtype=float)
-    return k_stop * (np.minimum(s, 0.0) + np.maximum(s - travel, 0.0))
+    s = np.asarray(stroke, dtype=float) if ops is NUMPY else stroke
+    return k_stop * (ops.minimum(s, 0.0) + ops.maximum(s - travel, 0.0))
 
 
 def stop_energy(stroke, travel, k_stop):
@@ -122,14 +142,14 @@ def spring_energy(stroke, k, preload, travel, prog):
     return stroke * (preload + k * stroke * (0.5 + prog * stroke / (3.0 * travel)))
 
 
-def suspension_force(stroke, stroke_rate, k, c, preload, travel, k_stop, prog):
+def suspension_force(stroke, stroke_rate, k, c, preload, travel, k_stop, prog, ops=NUMPY):
     """Spring, linear damper and stops along a suspension's stroke, N (> 0 extends).
 
     stroke m (> 0 compression), stroke_rate m/s, k N/m, c N s/m, preload N, travel m,
     k_stop N/m, prog 1 (0 = linear).
     """
     return (spring_force(stroke, k, preload, travel, prog) + c * stroke_rate
-            + stop_force(stroke, travel, k_stop))
+            + stop_force(stroke, travel, k_stop, ops))
 
 
 def suspension_energy(stroke, k, preload, travel, k_stop, prog):
@@ -327,17 +347,26 @@ def _gravity_loads(bike: Motorcycle, kin: Kinematics, g_star: float) -> list[Bod
             BodyLoad("gravity", 4, (0.0, -ip.m4 * g_star), kin.G4)]
 
 
-def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
-    """(N, S, rolling couple) of one tyre over the ground (height, slope) under its centre."""
+def tyre_forces(bike: Motorcycle, front: bool, deflection, deflection_rate, v_centre, omega,
+                ops=NUMPY):
+    """(N, S, rolling couple) of one tyre: radial load N (N), longitudinal force S (N, > 0
+    forward) and rolling-resistance couple (N m) at radial deflection (m) and its rate (m/s),
+    forward velocity of the wheel centre (m/s) and spin omega (rad/s)."""
     ip, gp = bike.inplane, bike.gross
     R, k, c = (gp.R_f, ip.tyre_k_f, ip.tyre_c_f) if front else (gp.R_r, ip.tyre_k_r, ip.tyre_c_r)
+    N = tyre_normal_force(deflection, deflection_rate, k, c, ip.tyre_damping_band, ops)
+    kappa = longitudinal_slip(v_centre, omega, R, ip.v_reg, ops)
+    S = longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E, ops)
+    return N, S, rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg, ops)
+
+
+def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
+    """(N, S, rolling couple) of one tyre over the ground (height, slope) under its centre."""
+    R = bike.gross.R_f if front else bike.gross.R_r
     h, dh = ground
-    N = tyre_normal_force(float(R - centre[1] + h), float(dh * vel[0] - vel[1]), k, c,
-                          ip.tyre_damping_band)
-    kappa = longitudinal_slip(vel[0], omega, R, ip.v_reg)
-    S = float(longitudinal_force(kappa, N, ip.mf_B, ip.mf_C, gp.fa, ip.mf_E))
-    M = float(rolling_resistance_torque(N, omega, R, gp.f_roll, ip.v_reg))
-    return N, S, M
+    N, S, M = tyre_forces(bike, front, float(R - centre[1] + h), float(dh * vel[0] - vel[1]),
+                          vel[0], omega)
+    return N, float(S), float(M)
 
 
 def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
@@ -361,10 +390,7 @@ def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
                        _ground(road, kin.G4[0] + x_offset))
     loads += [BodyLoad("tyre_r", 1, (Sr, Nr), (kin.G1[0], kin.G1[1] - gp.R_r), Mr),
               BodyLoad("tyre_f", 4, (Sf, Nf), (kin.G4[0], kin.G4[1] - gp.R_f), Mf)]
-    D = kin.frame_point(ip.drag_a, ip.drag_b)
-    fax, fay = aero_force(kin.frame_point_velocity(ip.drag_a, ip.drag_b)[0], gp.rho, gp.CdA,
-                          gp.CzA)
-    loads.append(BodyLoad("aero", 2, (float(fax), float(fay)), D))
+    loads.append(aero_load(bike, kin))
     tau_f = float(brake_torque(controls.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg))
     tau_r = float(brake_torque(controls.MFr, kin.omega1 - kin.omega3, gp.R_r, ip.v_reg))
     F_fork = float(suspension_force(kin.stroke_f, kin.stroke_rate_f, ip.fork_k, ip.fork_c,
@@ -384,12 +410,27 @@ def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
               BodyLoad("brake_f", 2, (0.0, 0.0), kin.G4, -tau_f),
               BodyLoad("brake_r", 1, (0.0, 0.0), kin.G1, tau_r),
               BodyLoad("brake_r", 3, (0.0, 0.0), kin.G1, -tau_r)]
+    chain, angle = chain_loads(bike, kin, float(controls.Tc))
+    loads += chain
+    return LoadSet(tuple(loads), kin, Nr, Nf, Sr, Sf, F_fork, F_ad, M_shock, tau_f, tau_r,
+                   float(controls.Tc), angle)
+
+
+def aero_load(bike: Motorcycle, kin: Kinematics) -> BodyLoad:
+    """Aerodynamic drag and lift on the frame at the drag centre (still air)."""
+    ip, gp = bike.inplane, bike.gross
+    fax, fay = aero_force(kin.frame_point_velocity(ip.drag_a, ip.drag_b)[0], gp.rho, gp.CdA,
+                          gp.CzA)
+    return BodyLoad("aero", 2, (float(fax), float(fay)), kin.frame_point(ip.drag_a, ip.drag_b))
+
+
+def chain_loads(bike: Motorcycle, kin: Kinematics, Tc: float) -> tuple[list[BodyLoad], float]:
+    """The chain's pull Tc (N) on the sprocket (rear wheel) and the pinion (frame), at the
+    tangent points of the upper run, and the chain angle (rad, sprocket towards pinion)."""
+    ip = bike.inplane
     t, T1, T2 = chain_line(kin.G1, kin.frame_point(ip.pinion_a, ip.pinion_b), ip.r_c, ip.r_p)
-    Tc = float(controls.Tc)
-    loads += [BodyLoad("chain", 1, (Tc * t[0], Tc * t[1]), T1),
-              BodyLoad("chain", 2, (-Tc * t[0], -Tc * t[1]), T2)]
-    return LoadSet(tuple(loads), kin, Nr, Nf, Sr, Sf, F_fork, F_ad, M_shock, tau_f, tau_r, Tc,
-                   math.atan2(t[1], t[0]))
+    return ([BodyLoad("chain", 1, (Tc * t[0], Tc * t[1]), T1),
+             BodyLoad("chain", 2, (-Tc * t[0], -Tc * t[1]), T2)], math.atan2(t[1], t[0]))
 
 
 def elastic_energy(bike: Motorcycle, q, *, road=None, x_offset: float = 0.0) -> float:

@@ -1,0 +1,201 @@
+"""The shared force laws as Exudyn symbolic user functions, evaluated in C++ inside Newton.
+
+Each function here calls the law of :mod:`moto_exu.inplane.forces` with :data:`SYMBOLIC` as
+its ``ops``: the call records an expression tree (``exudyn.symbolic``) instead of computing a
+number, and Exudyn evaluates that tree at every residual and Jacobian evaluation of its
+Newton iterations, without calling Python. So the laws act on the state at the step's end,
+nonlinearities (tyre lift-off, the Magic Formula, suspension stops, a progressive spring)
+included, and nothing physical is written a second time.
+
+Inputs that change from step to step (the brake demands, the anti-dive force, the road under
+each wheel) are named symbolic variables of a :class:`StepInputs`, set once per step before
+Newton runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+
+from moto_exu.inplane import forces
+from moto_exu.params import Motorcycle
+
+esym = exu.symbolic
+
+
+def _real(x):
+    """A symbolic Real of x (kept if it is one already)."""
+    return x if isinstance(x, esym.Real) else esym.Real(float(x))
+
+
+SYMBOLIC = forces.Ops(
+    sin=esym.sin, atan=esym.atan, sqrt=esym.sqrt, tanh=esym.tanh, abs=esym.abs,
+    minimum=lambda a, b: esym.min(_real(a), _real(b)),
+    maximum=lambda a, b: esym.max(_real(a), _real(b)),
+    where=lambda c, a, b: esym.IfThenElse(c, _real(a), _real(b)))
+
+STEP_INPUTS = ("g_star", "MFf", "MFr", "F_anti_dive", "h_r", "dh_r", "h_f", "dh_f")
+
+
+class StepInputs:
+    """Named symbolic variables for the per-step inputs of the user functions.
+
+    g_star: apparent gravity, m/s^2; MFf, MFr: brake demands, N m; F_anti_dive: anti-dive
+    linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and slope (1)
+    under the rear and front wheel.
+    """
+
+    def __init__(self):
+        self.vars = {name: esym.Real(name, 0.0) for name in STEP_INPUTS}
+        self._values = dict.fromkeys(STEP_INPUTS, 0.0)
+
+    def __getitem__(self, name: str):
+        return self.vars[name]
+
+    def set(self, name: str, value: float) -> None:
+        """Set one input for the coming step (skipped if unchanged)."""
+        if self._values[name] != value:
+            self._values[name] = value
+            self.vars[name].SetValue(value)
+
+    def value(self, name: str) -> float:
+        """The value last set."""
+        return self._values[name]
+
+
+@dataclass
+class UserFunctions:
+    """The recorded user functions of one model (kept alive with the model: Exudyn holds
+    only references to their expression trees)."""
+
+    tyre_r: object
+    tyre_f: object
+    fork: object
+    shock: object
+    brake_f: object
+    brake_r: object
+    gravity: object
+
+
+def _record_vector_function(mbs, fn, n: int, item_type: str, name: str):
+    """Record fn(mbs, t, itemIndex, q, q_t) -> list of n expressions as a symbolic user
+    function with vector arguments of length n (the automatic converter of Exudyn 1.13 records
+    vector arguments with length 0, so the record is built here)."""
+    was = esym.GetRecording()
+    esym.SetRecording(True)
+    try:
+        args = {"mbs": mbs, "t": esym.Real("t", 0.0), "itemIndex": esym.Real("itemIndex", 0),
+                "q": esym.Vector("q", [0.0] * n), "q_t": esym.Vector("q_t", [0.0] * n)}
+        ret = esym.Vector(fn(**args))
+    finally:
+        esym.SetRecording(was)
+    record = {"functionName": name, "argList": list(args.values()),
+              "argTypeList": ["MainSystem", "Real", "Index", "StdVector", "StdVector"],
+              "returnValue": ret, "returnType": "StdVector"}
+    uf = esym.UserFunction()
+    uf.SetUserFunctionFromDict(mbs, record, "forceUserFunction", None, item_type)
+    return uf
+
+
+def _record_scalar_function(mbs, fn, uf_name: str, item_type: str):
+    """Record a user function with scalar and fixed-size arguments (Exudyn's converter)."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: PLC0415
+
+    return CreateSymbolicUserFunction(mbs, fn, uf_name, itemTypeName=item_type)
+
+
+def tyre_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
+    """Generalised force of one tyre on its wheel node (x, y, theta): (S, N, R S + M), from
+    :func:`forces.tyre_forces` at the node's state; ref_y: the node's reference height, m
+    (the user function sees displacements)."""
+    R = bike.gross.R_f if front else bike.gross.R_r
+    h, dh = (inp["h_f"], inp["dh_f"]) if front else (inp["h_r"], inp["dh_r"])
+
+    def fn(mbs, t, itemIndex, q, q_t):
+        vx, vy, w = q_t[0], q_t[1], q_t[2]
+        N, S, M = forces.tyre_forces(bike, front, R - (ref_y + q[1]) + h, dh * vx - vy, vx, w,
+                                     SYMBOLIC)
+        return [S, N, R * S + M]
+
+    return fn
+
+
+def fork_function(bike: Motorcycle, inp: StepInputs):
+    """Fork force along its axis, N (> 0 extends): the shared suspension law at the stroke
+    (connector displacement - extended length) plus the anti-dive linkage force."""
+    ip = bike.inplane
+
+    def fn(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+        return forces.suspension_force(displacement - ip.fork_z_ext, velocity, ip.fork_k,
+                                       ip.fork_c, ip.fork_preload, ip.fork_travel,
+                                       ip.fork_k_stop, 0.0, SYMBOLIC) + inp["F_anti_dive"]
+
+    return fn
+
+
+def shock_function(bike: Motorcycle):
+    """Rear suspension couple on the swingarm about the pivot, N m: -l12 F(stroke), the
+    stroke -l12 times the connector's relative rotation (zero at full extension)."""
+    ip = bike.inplane
+    l12 = ip.l12
+
+    def fn(mbs, t, itemNumber, rotation, angularVelocity, stiffness, damping, offset):
+        return -l12 * forces.suspension_force(-l12 * rotation, -l12 * angularVelocity,
+                                              ip.shock_k, ip.shock_c, ip.shock_preload,
+                                              ip.shock_travel, ip.shock_k_stop, ip.shock_prog,
+                                              SYMBOLIC)
+
+    return fn
+
+
+def brake_function(bike: Motorcycle, inp: StepInputs, front: bool):
+    """Brake connector torque, N m: minus the shared brake couple at the wheel's spin
+    relative to its carrier and the step's demand."""
+    R = bike.gross.R_f if front else bike.gross.R_r
+    v_reg, demand = bike.inplane.v_reg, inp["MFf" if front else "MFr"]
+
+    def fn(mbs, t, itemNumber, rotation, angularVelocity, stiffness, damping, offset):
+        return -forces.brake_torque(demand, angularVelocity, R, v_reg, SYMBOLIC)
+
+    return fn
+
+
+def gravity_function(inp: StepInputs):
+    """Acceleration of the mass-proportional load, m/s^2: (0, -g*, 0)."""
+
+    def fn(mbs, t, loadVector):
+        return [0.0 * inp["g_star"], -inp["g_star"], 0.0 * inp["g_star"]]
+
+    return fn
+
+
+def attach(mbs, items: dict, loads, bike: Motorcycle, ref_y, inp: StepInputs) -> UserFunctions:
+    """Record the user functions and set them on the model's items (names as in
+    exudyn_model: tyre_r, tyre_f, fork, shock, brake_f, brake_r) and its apparent-gravity
+    loads (``loads``: their indices); ref_y: reference heights of the rear and front wheel
+    nodes, m."""
+    spring, torsion = "ObjectConnectorLinearSpringDamper", "ObjectConnectorTorsionalSpringDamper"
+    ufs = UserFunctions(
+        tyre_r=_record_vector_function(mbs, tyre_function(bike, False, ref_y[0], inp), 3,
+                                       "ObjectGenericODE2", "tyre_r"),
+        tyre_f=_record_vector_function(mbs, tyre_function(bike, True, ref_y[1], inp), 3,
+                                       "ObjectGenericODE2", "tyre_f"),
+        fork=_record_scalar_function(mbs, fork_function(bike, inp), "springForceUserFunction",
+                                     spring),
+        shock=_record_scalar_function(mbs, shock_function(bike), "springTorqueUserFunction",
+                                      torsion),
+        brake_f=_record_scalar_function(mbs, brake_function(bike, inp, True),
+                                        "springTorqueUserFunction", torsion),
+        brake_r=_record_scalar_function(mbs, brake_function(bike, inp, False),
+                                        "springTorqueUserFunction", torsion),
+        gravity=_record_scalar_function(mbs, gravity_function(inp), "loadVectorUserFunction",
+                                        "LoadMassProportional"))
+    for name in ("tyre_r", "tyre_f"):
+        mbs.SetObjectParameter(items[name], "forceUserFunction", getattr(ufs, name))
+    mbs.SetObjectParameter(items["fork"], "springForceUserFunction", ufs.fork)
+    for name in ("shock", "brake_f", "brake_r"):
+        mbs.SetObjectParameter(items[name], "springTorqueUserFunction", getattr(ufs, name))
+    for load in loads:
+        mbs.SetLoadParameter(load, "loadVectorUserFunction", ufs.gravity)
+    return ufs
