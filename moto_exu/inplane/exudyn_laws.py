@@ -30,18 +30,20 @@ def _real(x):
 
 
 SYMBOLIC = forces.Ops(
-    sin=esym.sin, atan=esym.atan, sqrt=esym.sqrt, tanh=esym.tanh, abs=esym.abs,
+    sin=esym.sin, cos=esym.cos, atan=esym.atan, atan2=esym.atan2, acos=esym.acos,
+    sqrt=esym.sqrt, tanh=esym.tanh, abs=esym.abs,
     minimum=lambda a, b: esym.min(_real(a), _real(b)),
     maximum=lambda a, b: esym.max(_real(a), _real(b)),
     where=lambda c, a, b: esym.IfThenElse(c, _real(a), _real(b)))
 
-STEP_INPUTS = ("g_star", "MFf", "MFr", "F_anti_dive", "h_r", "dh_r", "h_f", "dh_f")
+STEP_INPUTS = ("g_star", "Tc", "MFf", "MFr", "F_anti_dive", "h_r", "dh_r", "h_f", "dh_f")
 
 
 class StepInputs:
     """Named symbolic variables for the per-step inputs of the user functions.
 
-    g_star: apparent gravity, m/s^2; MFf, MFr: brake demands, N m; F_anti_dive: anti-dive
+    g_star: apparent gravity, m/s^2; Tc: chain tension, N; MFf, MFr: brake demands, N m;
+    F_anti_dive: anti-dive
     linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and slope (1)
     under the rear and front wheel.
     """
@@ -71,6 +73,7 @@ class UserFunctions:
 
     tyre_r: object
     tyre_f: object
+    chain_aero: object
     fork: object
     shock: object
     brake_f: object
@@ -117,6 +120,35 @@ def tyre_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
         N, S, M = forces.tyre_forces(bike, front, R - (ref_y + q[1]) + h, dh * vx - vy, vx, w,
                                      SYMBOLIC)
         return [S, N, R * S + M]
+
+    return fn
+
+
+def chain_aero_function(bike: Motorcycle, ref, inp: StepInputs):
+    """Generalised forces of the chain (tension Tc along the upper run, on the sprocket and the
+    pinion) and of the air (drag and lift at the drag centre) on the rear-wheel and frame nodes
+    (x, y, theta of each, moments about the nodes), from :func:`forces.chain_line` and
+    :func:`forces.aero_force`. ref: reference (x, y) of the two nodes, m; the frame node sits
+    at the frame's centre of mass, its reference rotation zero with the frame axes level."""
+    ip, gp = bike.inplane, bike.gross
+
+    def fn(mbs, t, itemIndex, q, q_t):
+        x1, y1 = ref[0][0] + q[0], ref[0][1] + q[1]
+        xc, yc = ref[1][0] + q[3], ref[1][1] + q[4]
+        c, s = esym.cos(q[5]), esym.sin(q[5])
+
+        def arm(a, b):  # world vector from the frame's CoM to its frame-axes point (a, b)
+            da, db = a - ip.com_a, b - ip.com_b
+            return c * da - s * db, s * da + c * db
+
+        px, py = arm(ip.pinion_a, ip.pinion_b)
+        u, T1, T2 = forces.chain_line((x1, y1), (xc + px, yc + py), ip.r_c, ip.r_p, SYMBOLIC)
+        fx, fy = inp["Tc"] * u[0], inp["Tc"] * u[1]
+        dx, dy = arm(ip.drag_a, ip.drag_b)
+        ax, ay = forces.aero_force(q_t[3] - q_t[5] * dy, gp.rho, gp.CdA, gp.CzA, SYMBOLIC)
+        return [fx, fy, (T1[0] - x1) * fy - (T1[1] - y1) * fx,
+                ax - fx, ay - fy,
+                (T2[1] - yc) * fx - (T2[0] - xc) * fy + dx * ay - dy * ax]
 
     return fn
 
@@ -170,17 +202,19 @@ def gravity_function(inp: StepInputs):
     return fn
 
 
-def attach(mbs, items: dict, loads, bike: Motorcycle, ref_y, inp: StepInputs) -> UserFunctions:
+def attach(mbs, items: dict, loads, bike: Motorcycle, ref, inp: StepInputs) -> UserFunctions:
     """Record the user functions and set them on the model's items (names as in
-    exudyn_model: tyre_r, tyre_f, fork, shock, brake_f, brake_r) and its apparent-gravity
-    loads (``loads``: their indices); ref_y: reference heights of the rear and front wheel
-    nodes, m."""
+    exudyn_model: tyre_r, tyre_f, chain_aero, fork, shock, brake_f, brake_r) and its
+    apparent-gravity loads (``loads``: their indices); ref: reference (x, y) of the nodes
+    (rear wheel, frame, swingarm, front wheel), m."""
     spring, torsion = "ObjectConnectorLinearSpringDamper", "ObjectConnectorTorsionalSpringDamper"
     ufs = UserFunctions(
-        tyre_r=_record_vector_function(mbs, tyre_function(bike, False, ref_y[0], inp), 3,
+        tyre_r=_record_vector_function(mbs, tyre_function(bike, False, ref[0][1], inp), 3,
                                        "ObjectGenericODE2", "tyre_r"),
-        tyre_f=_record_vector_function(mbs, tyre_function(bike, True, ref_y[1], inp), 3,
+        tyre_f=_record_vector_function(mbs, tyre_function(bike, True, ref[3][1], inp), 3,
                                        "ObjectGenericODE2", "tyre_f"),
+        chain_aero=_record_vector_function(mbs, chain_aero_function(bike, ref[:2], inp), 6,
+                                           "ObjectGenericODE2", "chain_aero"),
         fork=_record_scalar_function(mbs, fork_function(bike, inp), "springForceUserFunction",
                                      spring),
         shock=_record_scalar_function(mbs, shock_function(bike), "springTorqueUserFunction",
@@ -191,7 +225,7 @@ def attach(mbs, items: dict, loads, bike: Motorcycle, ref_y, inp: StepInputs) ->
                                         "springTorqueUserFunction", torsion),
         gravity=_record_scalar_function(mbs, gravity_function(inp), "loadVectorUserFunction",
                                         "LoadMassProportional"))
-    for name in ("tyre_r", "tyre_f"):
+    for name in ("tyre_r", "tyre_f", "chain_aero"):
         mbs.SetObjectParameter(items[name], "forceUserFunction", getattr(ufs, name))
     mbs.SetObjectParameter(items["fork"], "springForceUserFunction", ufs.fork)
     for name in ("shock", "brake_f", "brake_r"):

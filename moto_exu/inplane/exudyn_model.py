@@ -50,7 +50,6 @@ from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
 
 BODIES = (1, 2, 3, 4)  # rear wheel, frame+rider, swingarm, front wheel (node order)
-EXPLICIT_LOADS = ("chain", "aero")  # applied as per-step force + couple at the CoM
 
 
 # ---------------------------------------------------------------- geometry and coordinates
@@ -216,7 +215,7 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
 
 
 def _add_tyres_and_loads(m: ExudynModel) -> None:
-    """The tyre elements (one per wheel), per-step loads and g*."""
+    """The tyre elements (one per wheel), the chain-and-air element and g*."""
     mbs, gp = m.mbs, m.bike.gross
     z3 = np.zeros((3, 3))
     for name, body in (("tyre_r", 1), ("tyre_f", 4)):
@@ -227,12 +226,10 @@ def _add_tyres_and_loads(m: ExudynModel) -> None:
         mm = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=m.bodies[b]))
         m.loads[f"gravity_{b}"] = mbs.AddLoad(ei.LoadMassProportional(
             markerNumber=mm, loadVector=[0.0, -gp.g, 0.0]))
-    for b in (1, 2):
-        mc = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=m.bodies[b]))
-        m.loads[f"force_{b}"] = mbs.AddLoad(ei.LoadForceVector(markerNumber=mc,
-                                                               loadVector=[0.0, 0.0, 0.0]))
-        m.loads[f"torque_{b}"] = mbs.AddLoad(ei.LoadTorqueVector(markerNumber=mc,
-                                                                 loadVector=[0.0, 0.0, 0.0]))
+    z6 = np.zeros((6, 6))
+    m.items["chain_aero"] = mbs.AddObject(ei.ObjectGenericODE2(
+        nodeNumbers=[m.nodes[1], m.nodes[2]], massMatrix=z6, stiffnessMatrix=z6,
+        dampingMatrix=z6, forceVector=np.zeros(6)))
 
 
 def build_model(bike: Motorcycle) -> ExudynModel:
@@ -248,8 +245,8 @@ def build_model(bike: Motorcycle) -> ExudynModel:
     _add_tyres_and_loads(m)
     mbs.Assemble()
     gravity = [m.loads[f"gravity_{b}"] for b in BODIES]
-    m.user_functions = exudyn_laws.attach(mbs, m.items, gravity, bike, (pos0[1], pos0[10]),
-                                          m.inputs)
+    ref = [(pos0[3 * k], pos0[3 * k + 1]) for k in range(4)]
+    m.user_functions = exudyn_laws.attach(mbs, m.items, gravity, bike, ref, m.inputs)
     mbs.Assemble()
     return m
 
@@ -284,8 +281,6 @@ class StepUpdater:
         self._start = None  # (t, pos, vel) at the current step's start
         self.stats: dict[str, int] = {}
         self.progress = None  # None or a callable of the simulated time, s (per output)
-        # explicit loads at the previous and the current step start: (t, aero, chain per N)
-        self._explicit_hist = (None, None)
         self.jacobian_after: int | None = None
         self._newton_count = 0
 
@@ -312,11 +307,11 @@ class StepUpdater:
         self._newton_count = n
 
     def update(self, t: float, h: float | None = None, record: bool = True,
-               advance: bool = True) -> forces.Kinematics:
-        """Write all per-step values for the step [t, t + h] (h: default ``dt``); returns the
-        kinematics at the step's start. ``record``: write the outputs due up to t;
-        ``advance``: t starts a new step (False for an evaluation that is not a step, like
-        the one before the run).
+               advance: bool = True) -> None:
+        """Write all per-step values for the step [t, t + h] (h: default ``dt``).
+
+        ``record``: write the outputs due up to t; ``advance``: t starts a new step (False for
+        an evaluation that is not a step, like the one before the run).
 
         Exudyn's generalized-alpha enforces the equations at the step's end, so time signals
         (g*, controls) are taken at t + h, the controller seeing the pivot's position and
@@ -331,16 +326,13 @@ class StepUpdater:
         q_end = q + qd * h  # the guard's geometry at the step's end (slow: first order)
         c = self.inp.controls(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
                               com_geometry(m.bike, q_end))
-        kin = forces.kinematics(m.bike, q, qd)
         new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
         if record and new_step:
             self._record_until(t, pos, vel, q, qd)
         if new_step:
             self._start = (t, pos, vel)
         self.m.inputs.set("g_star", self.inp.g_star(t + h))
-        self._explicit(kin, c.Tc, pos, t, h, new_step)
-        self._step_inputs(kin, c, pos, vel, acc, h)
-        return kin
+        self._step_inputs(q, qd, c, pos, vel, acc, h)
 
     def finish(self, t: float) -> None:
         """Write the outputs due up to the run's end time t (s) from the final state."""
@@ -381,55 +373,19 @@ class StepUpdater:
         ox, oy = _frame_offset(self.m.bike, math.cos(pos[5]), math.sin(pos[5]))
         return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
 
-    def _explicit(self, kin: forces.Kinematics, Tc: float, pos, t: float, h: float,
-                  new_step: bool) -> None:
-        """Chain and aerodynamic loads as force + couple at the CoMs of bodies 1 and 2.
-
-        Both are evaluated at the step's start t; to stand for the step's end t + h they are
-        extrapolated linearly from the previous step's start (second order): the aerodynamic
-        wrench itself, the chain's wrench per newton of tension (its geometry) times the
-        tension Tc (N) for this step. The first step uses the current values.
-        """
-        bike = self.m.bike
-        aero = self._wrenches([forces.aero_load(bike, kin)], pos)
-        unit = self._wrenches(forces.chain_loads(bike, kin, 1.0)[0], pos)
-        prev, cur = self._explicit_hist
-        if new_step:
-            prev = cur
-            self._explicit_hist = (prev, (t, aero, unit))
-        if prev is not None and t > prev[0]:
-            r = h / (t - prev[0])
-            aero = [a + r * (a - b) for a, b in zip(aero, prev[1], strict=True)]
-            unit = [a + r * (a - b) for a, b in zip(unit, prev[2], strict=True)]
-        w = [a + Tc * b for a, b in zip(aero, unit, strict=True)]
-        mbs, loads = self.m.mbs, self.m.loads
-        for b, j in ((1, 0), (2, 3)):
-            mbs.SetLoadParameter(loads[f"force_{b}"], "loadVector", [w[j], w[j + 1], 0.0])
-            mbs.SetLoadParameter(loads[f"torque_{b}"], "loadVector", [0.0, 0.0, w[j + 2]])
-
-    @staticmethod
-    def _wrenches(loads, pos) -> list[float]:
-        """(Fx, Fy, Mz about the CoM) on body 1 then body 2 of loads on those bodies."""
-        w = [0.0] * 6
-        for ld in loads:
-            j = 3 * (ld.body - 1)
-            (fx, fy), (px, py) = ld.force, ld.point
-            w[j] += fx
-            w[j + 1] += fy
-            w[j + 2] += (px - pos[j]) * fy - (py - pos[j + 1]) * fx + ld.torque
-        return w
-
-    def _step_inputs(self, kin: forces.Kinematics, c: Controls, pos, vel, acc,
-                     h: float) -> None:
-        """The user functions' per-step inputs: brake demands, the anti-dive force (the
-        shared law at the step's brake couple) and, over a road, its height and slope under
-        each wheel at the position extrapolated to the step's end."""
-        ip, gp, si, road = self.m.bike.inplane, self.m.bike.gross, self.m.inputs, self.inp.road
-        tau_f = float(forces.brake_torque(c.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg))
+    def _step_inputs(self, q, qd, c: Controls, pos, vel, acc, h: float) -> None:
+        """The user functions' per-step inputs: chain tension, brake demands, the anti-dive
+        force (the shared law at the step's front brake couple) and, over a road, its height
+        and slope under each wheel at the position extrapolated to the step's end."""
+        bike, si, road = self.m.bike, self.m.inputs, self.inp.road
+        si.set("Tc", float(c.Tc))
         si.set("MFf", float(c.MFf))
         si.set("MFr", float(c.MFr))
-        si.set("F_anti_dive", float(forces.anti_dive_force(tau_f, gp.R_f, kin.axis[0],
-                                                           ip.anti_dive)))
+        if bike.inplane.anti_dive != 0.0:
+            ip, R, kin = bike.inplane, bike.gross.R_f, forces.kinematics(bike, q, qd)
+            tau_f = float(forces.brake_torque(c.MFf, kin.omega4 - kin.omega2, R, ip.v_reg))
+            si.set("F_anti_dive", float(forces.anti_dive_force(tau_f, R, kin.axis[0],
+                                                               ip.anti_dive)))
         if road is not None:
             for wheel, k in (("r", 0), ("f", 9)):
                 x_end = pos[k] + (vel[k] + 0.5 * acc[k] * h) * h

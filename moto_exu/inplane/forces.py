@@ -30,7 +30,10 @@ class Ops:
     """The elementary functions the force laws use (elementwise for arrays)."""
 
     sin: object
+    cos: object
     atan: object
+    atan2: object  # atan2(y, x)
+    acos: object
     sqrt: object
     tanh: object
     abs: object
@@ -39,7 +42,11 @@ class Ops:
     where: object  # where(condition, a, b)
 
 
-NUMPY = Ops(np.sin, np.arctan, np.sqrt, np.tanh, np.abs, np.minimum, np.maximum, np.where)
+NUMPY = Ops(np.sin, np.cos, np.arctan, np.arctan2, np.arccos, np.sqrt, np.tanh, np.abs,
+            np.minimum, np.maximum, np.where)
+# Python floats only: the same functions from math, faster on scalars
+MATH = Ops(math.sin, math.cos, math.atan, math.atan2, math.acos, math.sqrt, math.tanh, abs,
+           min, max, lambda c, a, b: a if c else b)
 
 
 # ---------------------------------------------------------------- elementary force laws
@@ -107,13 +114,13 @@ def brake_torque(demand, omega_rel, radius, v_reg, ops=NUMPY):
     return demand * ops.tanh(-omega_rel * radius / v_reg)
 
 
-def aero_force(v_x, rho, CdA, CzA):
+def aero_force(v_x, rho, CdA, CzA, ops=NUMPY):
     """Aerodynamic drag and lift on the frame, N: (-rho CdA v|v|/2, rho CzA v^2/2).
 
     v_x: forward velocity of the drag centre (still air), m/s; rho kg/m^3; CdA, CzA m^2.
     """
-    q = 0.5 * rho * v_x * np.abs(v_x)
-    return -CdA * q, CzA * np.abs(q)
+    q = 0.5 * rho * v_x * ops.abs(v_x)
+    return -CdA * q, CzA * ops.abs(q)
 
 
 def stop_force(stroke, travel, k_stop, ops=NUMPY):
@@ -168,7 +175,7 @@ def anti_dive_force(brake_couple, radius, axis_x, anti_dive):
     return anti_dive * brake_couple / radius * (-axis_x)
 
 
-def chain_line(sprocket, pinion, r_c, r_p):
+def chain_line(sprocket, pinion, r_c, r_p, ops=MATH):
     """Upper (pulling) tangent of the sprocket and pinion pitch circles.
 
     sprocket, pinion: world centres (2,), m; r_c, r_p: pitch radii, m. Returns (t, T1, T2):
@@ -176,8 +183,8 @@ def chain_line(sprocket, pinion, r_c, r_p):
     pinion. The chain angle is atan2(t[1], t[0]).
     """
     dx, dy = pinion[0] - sprocket[0], pinion[1] - sprocket[1]
-    phi = math.atan2(dy, dx) + math.acos((r_c - r_p) / math.hypot(dx, dy))
-    n = (math.cos(phi), math.sin(phi))
+    phi = ops.atan2(dy, dx) + ops.acos((r_c - r_p) / ops.sqrt(dx * dx + dy * dy))
+    n = (ops.cos(phi), ops.sin(phi))
     t = (n[1], -n[0])
     return (t, (sprocket[0] + r_c * n[0], sprocket[1] + r_c * n[1]),
             (pinion[0] + r_p * n[0], pinion[1] + r_p * n[1]))
