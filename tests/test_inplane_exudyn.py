@@ -110,36 +110,33 @@ def test_forces_at_sample_states_equal_the_shared_law(bike, name):
         assert np.max(np.abs(rhs - ref)) < 1e-8 * max(1.0, np.max(np.abs(ref)))
 
 
-def test_linearised_loads_follow_the_law_within_a_step(bike):
-    """Away from the linearisation point Exudyn's tyre forces (wheel x and spin rows) follow
-    the shared law to second order: a ten times smaller change in wheel heights, spins and
-    vertical speeds leaves a hundred times smaller error, well below the change itself."""
+def test_loads_follow_the_law_away_from_the_step_start(bike):
+    """The laws act inside Newton's iterations (symbolic user functions), not as a per-step
+    linearisation: at a state moved away from the one the per-step inputs were set at (wheel
+    heights, spins, vertical speeds; brakes on, no chain pull, so the per-step inputs do not
+    depend on the state), Exudyn's generalised forces are the shared law at the moved state,
+    the tyres' lift-off and the Magic Formula included."""
     b = variant(bike, "progressive")
     rng = np.random.default_rng(2)
     m = ex.build_model(b)
     c = fo.Controls(0.0, 150.0, 30.0)
-    wheels = [0, 2, 9, 11]  # x and spin of both wheels: the linearised tyre element
     for _ in range(3):
         q, qd = _sample_state(b, rng)
         q[1], q[8] = b.gross.R_r - 0.004, b.gross.R_f - 0.004  # both tyres loaded
         q, qd = _reproject(b, q, qd)
-        errs = []
-        for eps in (1.0, 0.1):
-            q1, qd1 = q.copy(), qd.copy()
-            q1[[1, 8]] -= 2e-4 * eps
-            qd1[[2, 9]] *= 1.0 + 0.002 * eps
-            qd1[[1, 8]] += 0.05 * eps
-            q1, qd1 = _reproject(b, q1, qd1)
-            rhs = ex.exudyn_body_forces(m, q, qd, ex.Inputs(g_const=G, controls_const=c), 0.0,
-                                        q1, qd1)
-            pos1, _ = ex.body_coordinates(b, q1, qd1, m.arm_ref)
-            pos0, _ = ex.body_coordinates(b, q, qd, m.arm_ref)
-            law1 = ex.shared_body_forces(b, fo.applied_loads(b, q1, qd1, c, G), pos1)
-            law0 = ex.shared_body_forces(b, fo.applied_loads(b, q, qd, c, G), pos0)
-            errs.append((np.abs(rhs - law1)[wheels], np.abs(law1 - law0)[wheels]))
-        (e1, d1), (e2, d2) = errs
-        assert np.all(e1 < 0.1 * d1), (e1, d1)
-        assert np.all(e2 < e1 / 30.0 + 1e-6), (e1, e2)
+        q1, qd1 = q.copy(), qd.copy()
+        q1[[1, 8]] += np.array([-2e-3, 4.5e-3])  # front tyre lifts off
+        qd1[[2, 9]] *= 1.02
+        qd1[[1, 8]] += 0.5
+        q1, qd1 = _reproject(b, q1, qd1)
+        rhs = ex.exudyn_body_forces(m, q, qd, ex.Inputs(g_const=G, controls_const=c), 0.0,
+                                    q1, qd1)
+        pos1, _ = ex.body_coordinates(b, q1, qd1, m.arm_ref)
+        pos0, _ = ex.body_coordinates(b, q, qd, m.arm_ref)
+        law1 = ex.shared_body_forces(b, fo.applied_loads(b, q1, qd1, c, G), pos1)
+        law0 = ex.shared_body_forces(b, fo.applied_loads(b, q, qd, c, G), pos0)
+        assert np.max(np.abs(law1 - law0)) > 100.0  # the move does change the loads
+        assert np.max(np.abs(rhs - law1)) < 1e-8 * np.max(np.abs(law1))
 
 
 def _reproject(bike, q, qd):
@@ -198,10 +195,11 @@ def test_outputs_between_step_ends_are_interpolated(bike, static_loads):
     _assert_agree(diff, static_loads)
 
 
-@pytest.mark.parametrize(("length", "dt"), [(2.0, 1.25e-3), (0.5, 0.5e-3)])
+@pytest.mark.parametrize(("length", "dt"), [(2.0, 1e-3), (0.5, 0.5e-3)])
 def test_bump_agrees_with_the_handwritten_engine(bike, static_loads, length, dt):
     """A 20 mm cosine bump 5 m ahead at 20 m/s. The road's bandwidth sets the step: a 2 m bump
-    (10 Hz at 20 m/s) needs dt = 1.25 ms, a 0.5 m one (40 Hz) 0.5 ms, to meet the tolerances."""
+    (10 Hz at 20 m/s) meets the tolerances at the default 1 ms, a 0.5 m one (40 Hz) needs
+    0.5 ms (docs/inplane-validation.md: second order in dt)."""
     road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
     q0, qd0, _ = hw.trim(hw.Model.build(bike), G, 20.0)
     diff, oh = compare_free_runs(bike, q0, qd0, 0.8, g_star=G, controls=hw.NO_CONTROLS,

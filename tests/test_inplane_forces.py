@@ -36,13 +36,26 @@ def test_tyre_damping_builds_up_over_the_band():
 
 
 @pytest.mark.parametrize("band", [0.0, 0.002])
-def test_tyre_scalar_path_is_the_array_law(band):
+def test_scalar_ops_give_the_array_laws(band):
+    """The laws evaluated on Python floats with the math namespace (the engines' per-state
+    path) equal the numpy evaluation on arrays: tyre load, slip force, suspension with
+    stops and progressive spring, brake couple."""
     rng = np.random.default_rng(3)
     d, v = rng.uniform(-0.002, 0.008, 200), rng.uniform(-2.0, 2.0, 200)
-    arr = fo.tyre_normal_force(d, v, 1.5e5, 150.0, band)
-    sca = [fo.tyre_normal_force(float(a), float(b), 1.5e5, 150.0, band)
-           for a, b in zip(d, v, strict=True)]
-    assert np.array_equal(arr, np.array(sca))
+    cases = [
+        (lambda a, b, ops: fo.tyre_normal_force(a, b, 1.5e5, 150.0, band, ops), d, v),
+        (lambda a, b, ops: fo.longitudinal_force(fo.longitudinal_slip(30.0 + b, -100.0 * (1 + a),
+                                                                      0.3, 0.5, ops),
+                                                 900.0, 12.0, 1.6, 1.3, 0.1, ops), d, v),
+        (lambda a, b, ops: fo.suspension_force(20.0 * a, b, 1.6e4, 900.0, 300.0, 0.115, 5e5,
+                                               0.4, ops), d, v),
+        (lambda a, b, ops: fo.brake_torque(500.0, 50.0 * a, 0.3, 0.5, ops), d, v),
+    ]
+    for law, x, y in cases:
+        arr = law(x, y, fo.NUMPY)
+        sca = [law(float(a), float(b), fo.MATH) for a, b in zip(x, y, strict=True)]
+        assert all(isinstance(s, float) for s in sca)
+        np.testing.assert_allclose(np.array(sca), arr, rtol=1e-14, atol=1e-9)
 
 
 def test_slip_sign_and_magic_formula_peak():

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -88,6 +89,16 @@ class Uniform:
         return float(self.values[i] * (1.0 - w) + self.values[i + 1] * w)
 
 
+class DriveSample(NamedTuple):
+    """The drive signals at one time (units as in :class:`Drive`)."""
+
+    g_star: float
+    u: float
+    x_ref: float
+    Sf: float
+    Sr: float
+
+
 @dataclass(frozen=True)
 class Drive:
     """Time signals from a manoeuvre: g*, target speed and distance, feed-forward forces."""
@@ -128,6 +139,16 @@ class Drive:
         return cls(float(t[0]), float(t[-1]), uni(CubicSpline(t, gs)(tg)), uni(su(tg)),
                    uni(su.antiderivative()(tg)), uni(np.interp(tg, t, man.Sf)),
                    uni(np.interp(tg, t, man.Sr)), uni(np.interp(tg, t, s)))
+
+    def sample(self, t: float) -> DriveSample:
+        """g*, u, x_ref, Sf, Sr at time t (s), interpolated like :class:`Uniform` with one
+        index lookup (all signals share one grid)."""
+        g = self.g_star
+        x = (t - g.t0) / g.dt
+        n = len(g.values) - 1
+        i, w = (0, 0.0) if x <= 0.0 else (n - 1, 1.0) if x >= n else (int(x), x - int(x))
+        return DriveSample(*(float(sig.values[i] * (1.0 - w) + sig.values[i + 1] * w)
+                             for sig in (g, self.u, self.x_ref, self.Sf, self.Sr)))
 
 
 LOAD_MARGIN = 0.05  # 1, share of the in-plane total load each wheel keeps (the manoeuvre's 5 %)
@@ -182,9 +203,10 @@ class SpeedController:
     def demand(self, drive: Drive, t: float, distance: float, speed: float) -> float:
         """Longitudinal force demand before the load guard, N (distance since t0 in m,
         speed in m/s)."""
-        ff = drive.Sf(t) + drive.Sr(t)
-        return ff + self.m * (self.kp * (drive.x_ref(t) - distance)
-                              + self.kd * (drive.u(t) - speed))
+        return self._demand(drive.sample(t), distance, speed)
+
+    def _demand(self, s: DriveSample, distance: float, speed: float) -> float:
+        return s.Sf + s.Sr + self.m * (self.kp * (s.x_ref - distance) + self.kd * (s.u - speed))
 
     def _balance(self, g_star: float, speed: float) -> tuple[float, float]:
         """(N, D): total load m g* - L and drag (N) at apparent gravity g_star (m/s^2) and
@@ -220,8 +242,11 @@ class SpeedController:
                        geometry=None) -> float:
         """The demand held inside :meth:`limits` at the drive's g*(t), N; ``geometry`` as in
         :meth:`limits`."""
-        lo, hi = self.limits(drive.g_star(t), speed, geometry)
-        return min(max(self.demand(drive, t, distance, speed), lo), hi)
+        return self._guarded(drive.sample(t), distance, speed, geometry)
+
+    def _guarded(self, s: DriveSample, distance: float, speed: float, geometry) -> float:
+        lo, hi = self.limits(s.g_star, speed, geometry)
+        return min(max(self._demand(s, distance, speed), lo), hi)
 
     def controls(self, drive: Drive, t: float, distance: float, speed: float,
                  geometry=None) -> Controls:
@@ -231,15 +256,16 @@ class SpeedController:
         front share), with the rear's share held below ``rear_grip`` x mu_peak x the
         quasi-static rear load (:meth:`rear_load`); the front takes the rest.
         """
-        F = self.guarded_demand(drive, t, distance, speed, geometry)
+        s = drive.sample(t)
+        F = self._guarded(s, distance, speed, geometry)
         if F >= 0.0:
             return Controls(F * self.R_r / self.r_c, 0.0, 0.0)
-        sf, sr = drive.Sf(t), drive.Sr(t)
+        sf, sr = s.Sf, s.Sr
         share = (min(max(sf / (sf + sr), 0.0), 1.0) if sf + sr < 0.0
                  else self.static_front_share)
         rear = -F * (1.0 - share)
         if self.rear_grip > 0.0:
-            Nr = self.rear_load(drive.g_star(t), speed, F, geometry)
+            Nr = self.rear_load(s.g_star, speed, F, geometry)
             rear = min(rear, self.rear_grip * self.mu_peak * max(Nr, 0.0))
         return Controls(0.0, (-F - rear) * self.R_f, rear * self.R_r)
 
@@ -249,7 +275,7 @@ def com_geometry(bike: Motorcycle, q) -> tuple[float, float, float]:
     ahead of the rear contact and height above the ground, and the contacts' distance (the
     gross model's b, h, p for the deformed motorcycle: dive moves the CoM forward)."""
     ip = bike.inplane
-    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = (float(v) for v in q)
+    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = np.asarray(q, dtype=float).tolist()
     gx2, gy2 = x2 + ip.com_a * c2 - ip.com_b * s2, y2 + ip.com_a * s2 + ip.com_b * c2
     xi = ip.xi3
     gx3, gy3 = x2 + xi * (x1 - x2), y2 + xi * (y1 - y2)

@@ -36,13 +36,15 @@ SYMBOLIC = forces.Ops(
     maximum=lambda a, b: esym.max(_real(a), _real(b)),
     where=lambda c, a, b: esym.IfThenElse(c, _real(a), _real(b)))
 
-STEP_INPUTS = ("g_star", "Tc", "MFf", "MFr", "F_anti_dive", "h_r", "dh_r", "h_f", "dh_f")
+STEP_INPUTS = ("g_star", "Tc", "chain_ux", "chain_uy", "MFf", "MFr", "F_anti_dive", "h_r",
+               "dh_r", "h_f", "dh_f")
 
 
 class StepInputs:
     """Named symbolic variables for the per-step inputs of the user functions.
 
-    g_star: apparent gravity, m/s^2; Tc: chain tension, N; MFf, MFr: brake demands, N m;
+    g_star: apparent gravity, m/s^2; Tc: chain tension, N; chain_ux, chain_uy: the chain's
+    direction (:func:`forces.chain_direction`); MFf, MFr: brake demands, N m;
     F_anti_dive: anti-dive
     linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and slope (1)
     under the rear and front wheel.
@@ -126,29 +128,32 @@ def tyre_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
 
 def chain_aero_function(bike: Motorcycle, ref, inp: StepInputs):
     """Generalised forces of the chain (tension Tc along the upper run, on the sprocket and the
-    pinion) and of the air (drag and lift at the drag centre) on the rear-wheel and frame nodes
-    (x, y, theta of each, moments about the nodes), from :func:`forces.chain_line` and
-    :func:`forces.aero_force`. ref: reference (x, y) of the two nodes, m; the frame node sits
-    at the frame's centre of mass, its reference rotation zero with the frame axes level."""
+    pinion) and of the air (drag and lift at the drag centre, :func:`forces.aero_force`) on
+    the rear-wheel and frame nodes (x, y, theta of each, moments about the nodes). ref:
+    reference (x, y) of the two nodes, m; the frame node sits at the frame's centre of mass,
+    its reference rotation zero with the frame axes level.
+
+    The chain's direction u is a per-step input (:func:`forces.chain_direction` at the
+    step's predicted end; it turns with the swingarm, slowly). The pull acts on the pitch
+    circles, normal to their radii, so its moment about the sprocket centre is -r_c Tc and
+    about the pinion centre +r_p Tc on the frame (tests check the result against the shared
+    loads). Exudyn evaluates an expression as a tree, a subexpression used twice is computed
+    twice: that is why the chain geometry is not written into the tree."""
     ip, gp = bike.inplane, bike.gross
 
     def fn(mbs, t, itemIndex, q, q_t):
-        x1, y1 = ref[0][0] + q[0], ref[0][1] + q[1]
-        xc, yc = ref[1][0] + q[3], ref[1][1] + q[4]
         c, s = esym.cos(q[5]), esym.sin(q[5])
 
         def arm(a, b):  # world vector from the frame's CoM to its frame-axes point (a, b)
             da, db = a - ip.com_a, b - ip.com_b
             return c * da - s * db, s * da + c * db
 
+        Tc, ux, uy = inp["Tc"], inp["chain_ux"], inp["chain_uy"]
         px, py = arm(ip.pinion_a, ip.pinion_b)
-        u, T1, T2 = forces.chain_line((x1, y1), (xc + px, yc + py), ip.r_c, ip.r_p, SYMBOLIC)
-        fx, fy = inp["Tc"] * u[0], inp["Tc"] * u[1]
         dx, dy = arm(ip.drag_a, ip.drag_b)
         ax, ay = forces.aero_force(q_t[3] - q_t[5] * dy, gp.rho, gp.CdA, gp.CzA, SYMBOLIC)
-        return [fx, fy, (T1[0] - x1) * fy - (T1[1] - y1) * fx,
-                ax - fx, ay - fy,
-                (T2[1] - yc) * fx - (T2[0] - xc) * fy + dx * ay - dy * ax]
+        return [Tc * ux, Tc * uy, -ip.r_c * Tc, ax - Tc * ux, ay - Tc * uy,
+                Tc * (py * ux - px * uy + ip.r_p) + dx * ay - dy * ax]
 
     return fn
 

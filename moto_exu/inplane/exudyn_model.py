@@ -374,11 +374,17 @@ class StepUpdater:
         return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
 
     def _step_inputs(self, q, qd, c: Controls, pos, vel, acc, h: float) -> None:
-        """The user functions' per-step inputs: chain tension, brake demands, the anti-dive
-        force (the shared law at the step's front brake couple) and, over a road, its height
-        and slope under each wheel at the position extrapolated to the step's end."""
+        """The user functions' per-step inputs: chain tension and, under tension, the chain's
+        direction at the configuration predicted for the step's end; brake demands, the
+        anti-dive force (the shared law at the step's front brake couple) and, over a road,
+        its height and slope under each wheel at the predicted position."""
         bike, si, road = self.m.bike, self.m.inputs, self.inp.road
         si.set("Tc", float(c.Tc))
+        if c.Tc > 0.0:
+            q_end, _ = natural_coordinates(bike, pos + (vel + 0.5 * acc * h) * h, vel)
+            u = forces.chain_direction(bike, q_end)
+            si.set("chain_ux", float(u[0]))
+            si.set("chain_uy", float(u[1]))
         si.set("MFf", float(c.MFf))
         si.set("MFr", float(c.MFr))
         if bike.inplane.anti_dive != 0.0:
@@ -501,18 +507,20 @@ def static_equilibrium_exudyn(bike: Motorcycle, g_star: float) -> np.ndarray:
 class SolverOptions:
     """Numerical settings of the Exudyn run (not physics).
 
-    The default step, 1/1200 s, is the one that meets the validation tolerances against the
-    hand-written engine over the whole simple-circuit lap, tyre lifts, touchdowns and
-    suspension stops included, with a margin of at least 1.6 (docs/inplane-validation.md: the
-    error is second order in dt; 2.5 ms suffices on flat ground without such events).
+    The default step, 1 ms, meets the validation tolerances against the hand-written engine
+    over the whole simple-circuit lap, tyre lifts, touchdowns and suspension stops included,
+    with a margin of 1.7 (docs/inplane-validation.md: the error is second order in dt and
+    largest where the motorcycle rattles on its stops; 2.5 ms suffices on flat ground without
+    such events). The Newton tolerance and the Jacobian policy change no validated output by
+    more than 1 % of its tolerance (measured there).
     """
 
-    dt: float = 1.0 / 1200.0  # s, fixed time step
+    dt: float = 1e-3  # s, fixed time step
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
-    newton_rtol: float = 1e-8  # Newton relative tolerance
+    newton_rtol: float = 1e-6  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval
-    jacobian_per_step: bool = True  # modified Newton: new Jacobian every step (else on need)
-    jacobian_after: int = 2  # without per-step Jacobians: new one after a step of more iterations
+    jacobian_per_step: bool = False  # modified Newton: a new Jacobian every step, else on need
+    jacobian_after: int = 2  # on need: a new Jacobian after a step of more Newton iterations
 
 
 def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.SimulationSettings:

@@ -55,28 +55,21 @@ def tyre_normal_force(deflection, deflection_rate, k, c, band=0.0, ops=NUMPY):
     """Unilateral radial tyre load N, N: k d + c_d d' while in contact (d > 0), never pulling.
 
     deflection d = R - (wheel centre height), m; deflection_rate d', m/s; k N/m; c N s/m.
-    band, m: the damping c_d = c min(1, d / band) builds up over the first ``band`` of
+    band, m: the damping c_d (:func:`tyre_damping`) builds up over the first ``band`` of
     deflection, so that the load does not jump by c d' at touchdown (0: c throughout).
-    Arrays broadcast; two Python floats take a scalar path of the same law (it runs several
-    times per time step).
+    Arrays broadcast; :data:`MATH` ops for Python floats.
     """
-    if isinstance(deflection, float) and isinstance(deflection_rate, float):
-        if deflection <= 0.0:
-            return 0.0
-        cd = c * min(deflection / band, 1.0) if band > 0.0 else c
-        return max(k * deflection + cd * deflection_rate, 0.0)
     d = np.asarray(deflection, dtype=float) if ops is NUMPY else deflection
-    cd = c * ops.minimum(d / band, 1.0) if band > 0.0 else c
-    return ops.where(d > 0.0, ops.maximum(k * d + cd * deflection_rate, 0.0), 0.0)
+    load = k * d + tyre_damping(d, c, band, ops) * deflection_rate
+    return ops.where(d > 0.0, ops.maximum(load, 0.0), 0.0)
 
 
-def tyre_damping(deflection, c, band):
-    """Radial damping c_d of :func:`tyre_normal_force` at deflection d (m), N s/m (a Python
-    float for a float d)."""
-    if isinstance(deflection, float):
-        return c * min(max(deflection / band, 0.0), 1.0) if band > 0.0 else c
-    d = np.asarray(deflection, dtype=float)
-    return c * np.clip(d / band, 0.0, 1.0) if band > 0.0 else c * np.ones_like(d)
+def tyre_damping(deflection, c, band, ops=NUMPY):
+    """Radial damping c_d = c min(1, max(0, d / band)) at deflection d (m), N s/m; c for
+    band = 0."""
+    if band <= 0.0:
+        return c
+    return c * ops.minimum(ops.maximum(deflection / band, 0.0), 1.0)
 
 
 def tyre_elastic_energy(deflection, k):
@@ -252,8 +245,7 @@ class Kinematics:
 
     def frame_point(self, a: float, b: float) -> tuple[float, float]:
         """World position of the frame point (a, b) in frame axes, m."""
-        (c, s), (x, y) = self.u2, self.P2
-        return (x + a * c - b * s, y + a * s + b * c)
+        return frame_point(self.P2, self.u2, a, b)
 
     def frame_point_velocity(self, a: float, b: float) -> tuple[float, float]:
         """World velocity of the frame point (a, b), m/s."""
@@ -261,11 +253,25 @@ class Kinematics:
         return (vx + a * dc - b * ds, vy + a * ds + b * dc)
 
 
+def frame_point(P2, u2, a: float, b: float) -> tuple[float, float]:
+    """World position of the frame point (a, b) in frame axes (origin the pivot P2, first
+    axis the unit vector u2), m."""
+    (c, s), (x, y) = u2, P2
+    return (x + a * c - b * s, y + a * s + b * c)
+
+
+def chain_direction(bike: Motorcycle, q) -> tuple[float, float]:
+    """Unit direction of the chain's upper run, sprocket towards pinion, at configuration q."""
+    ip = bike.inplane
+    pinion = frame_point((q[3], q[4]), (q[5], q[6]), ip.pinion_a, ip.pinion_b)
+    return chain_line((q[0], q[1]), pinion, ip.r_c, ip.r_p)[0]
+
+
 def kinematics(bike: Motorcycle, q, qd) -> Kinematics:
     """Kinematic quantities from the natural coordinates q and their rates qd (see COORDS)."""
     ip = bike.inplane
-    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = (float(v) for v in q)
-    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = (float(v) for v in qd)
+    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = np.asarray(q, dtype=float).tolist()
+    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = np.asarray(qd, dtype=float).tolist()
     ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
     ta = (-(s2 * ce + c2 * se), c2 * ce - s2 * se)
     dta = (-(ds2 * ce + dc2 * se), dc2 * ce - ds2 * se)
@@ -372,8 +378,8 @@ def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
     R = bike.gross.R_f if front else bike.gross.R_r
     h, dh = ground
     N, S, M = tyre_forces(bike, front, float(R - centre[1] + h), float(dh * vel[0] - vel[1]),
-                          vel[0], omega)
-    return N, float(S), float(M)
+                          vel[0], omega, MATH)
+    return N, S, M
 
 
 def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
@@ -398,18 +404,18 @@ def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
     loads += [BodyLoad("tyre_r", 1, (Sr, Nr), (kin.G1[0], kin.G1[1] - gp.R_r), Mr),
               BodyLoad("tyre_f", 4, (Sf, Nf), (kin.G4[0], kin.G4[1] - gp.R_f), Mf)]
     loads.append(aero_load(bike, kin))
-    tau_f = float(brake_torque(controls.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg))
-    tau_r = float(brake_torque(controls.MFr, kin.omega1 - kin.omega3, gp.R_r, ip.v_reg))
-    F_fork = float(suspension_force(kin.stroke_f, kin.stroke_rate_f, ip.fork_k, ip.fork_c,
-                                    ip.fork_preload, ip.fork_travel, ip.fork_k_stop, 0.0))
+    tau_f = brake_torque(controls.MFf, kin.omega4 - kin.omega2, gp.R_f, ip.v_reg, MATH)
+    tau_r = brake_torque(controls.MFr, kin.omega1 - kin.omega3, gp.R_r, ip.v_reg, MATH)
+    F_fork = suspension_force(kin.stroke_f, kin.stroke_rate_f, ip.fork_k, ip.fork_c,
+                              ip.fork_preload, ip.fork_travel, ip.fork_k_stop, 0.0, MATH)
     F_ad = float(anti_dive_force(tau_f, gp.R_f, kin.axis[0], ip.anti_dive))
     ax, ay = kin.axis
     for name, F in (("fork", F_fork), ("anti_dive", F_ad)):
         loads += [BodyLoad(name, 4, (-F * ax, -F * ay), kin.G4),
                   BodyLoad(name, 2, (F * ax, F * ay), kin.G4)]
-    F_shock = float(suspension_force(kin.stroke_r, kin.stroke_rate_r, ip.shock_k, ip.shock_c,
-                                     ip.shock_preload, ip.shock_travel, ip.shock_k_stop,
-                                     ip.shock_prog))
+    F_shock = suspension_force(kin.stroke_r, kin.stroke_rate_r, ip.shock_k, ip.shock_c,
+                               ip.shock_preload, ip.shock_travel, ip.shock_k_stop,
+                               ip.shock_prog, MATH)
     M_shock = ip.l12 * F_shock
     loads += [BodyLoad("shock", 3, (0.0, 0.0), kin.P2, M_shock),
               BodyLoad("shock", 2, (0.0, 0.0), kin.P2, -M_shock),
@@ -427,8 +433,8 @@ def aero_load(bike: Motorcycle, kin: Kinematics) -> BodyLoad:
     """Aerodynamic drag and lift on the frame at the drag centre (still air)."""
     ip, gp = bike.inplane, bike.gross
     fax, fay = aero_force(kin.frame_point_velocity(ip.drag_a, ip.drag_b)[0], gp.rho, gp.CdA,
-                          gp.CzA)
-    return BodyLoad("aero", 2, (float(fax), float(fay)), kin.frame_point(ip.drag_a, ip.drag_b))
+                          gp.CzA, MATH)
+    return BodyLoad("aero", 2, (fax, fay), kin.frame_point(ip.drag_a, ip.drag_b))
 
 
 def chain_loads(bike: Motorcycle, kin: Kinematics, Tc: float) -> tuple[list[BodyLoad], float]:
