@@ -332,7 +332,7 @@ class StepUpdater:
         if new_step:
             self._start = (t, pos, vel)
         self.m.inputs.set("g_star", self.inp.g_star(t + h))
-        self._step_inputs(q, qd, c, pos, vel, acc, h)
+        self._step_inputs(q, qd, q_end, c, pos, vel, acc, h)
 
     def finish(self, t: float) -> None:
         """Write the outputs due up to the run's end time t (s) from the final state."""
@@ -373,16 +373,17 @@ class StepUpdater:
         ox, oy = _frame_offset(self.m.bike, math.cos(pos[5]), math.sin(pos[5]))
         return float(acc[3] + acc[5] * oy + vel[5] ** 2 * ox)
 
-    def _step_inputs(self, q, qd, c: Controls, pos, vel, acc, h: float) -> None:
+    def _step_inputs(self, q, qd, q_end, c: Controls, pos, vel, acc, h: float) -> None:
         """The user functions' per-step inputs: chain tension and, under tension, the chain's
-        direction at the configuration predicted for the step's end; brake demands, the
+        direction at q_end (the configuration extrapolated to the step's end with the
+        current rates: its O(h^2) error keeps the method second order); brake demands, the
         anti-dive force (the shared law at the step's front brake couple) and, over a road,
-        its height and slope under each wheel at the predicted position."""
+        its height and slope under each wheel at the position predicted for the step's end
+        with the accelerations."""
         bike, si, road = self.m.bike, self.m.inputs, self.inp.road
         si.set("Tc", float(c.Tc))
         if c.Tc > 0.0:
-            q_end, _ = natural_coordinates(bike, pos + (vel + 0.5 * acc * h) * h, vel)
-            u = forces.chain_direction(bike, q_end)
+            u = forces.chain_direction(bike, q_end.tolist())
             si.set("chain_ux", float(u[0]))
             si.set("chain_uy", float(u[1]))
         si.set("MFf", float(c.MFf))
@@ -515,7 +516,7 @@ class SolverOptions:
     more than 1 % of its tolerance (measured there).
     """
 
-    dt: float = 1e-3  # s, fixed time step
+    dt: float = 1.0 / 1200.0  # s, fixed time step
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-6  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval
