@@ -81,12 +81,13 @@ def validate(bike) -> None:
                                      opt=SolverOptions(dt=dt, dt_out=0.01))
             print(_line(f"{name} at 30 m/s, dt {dt * 1e3:g} ms", d))
     q0, qd0, _ = hw.trim(hw.Model.build(bike), g, 20.0)
-    for length, dts in ((2.0, (2.5e-3, 1.25e-3)), (0.5, (1.25e-3, 0.5e-3))):
+    bumps = ((2.0, (2.5e-3, 1.25e-3, 1e-3, SolverOptions.dt)), (0.5, (1.25e-3, 0.5e-3)))
+    for length, dts in bumps:
         road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
         for dt in dts:
             d, _ = compare_free_runs(bike, q0, qd0, 0.8, g_star=g, controls=hw.NO_CONTROLS,
                                      road=road, opt=SolverOptions(dt=dt, dt_out=2.5e-3))
-            print(_line(f"20 mm x {length:g} m bump at 20 m/s, dt {dt * 1e3:g} ms", d))
+            print(_line(f"20 mm x {length:g} m bump at 20 m/s, dt {dt * 1e3:.4g} ms", d))
     man = validation_manoeuvre(bike)
     for name in ("reference", "anti-dive", "progressive", "pinion-down"):
         for dt in (2.5e-3, SolverOptions.dt):

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -218,8 +219,7 @@ def _ground(road, x: float) -> tuple[float, float]:
 
 # ---------------------------------------------------------------- kinematics
 
-@dataclass(frozen=True)
-class Kinematics:
+class Kinematics(NamedTuple):
     """Positions (m), unit vectors and rates of the in-plane model at one instant."""
 
     G1: tuple[float, float]
@@ -292,8 +292,7 @@ def kinematics(bike: Motorcycle, q, qd) -> Kinematics:
 
 # ---------------------------------------------------------------- all loads at one instant
 
-@dataclass(frozen=True)
-class Controls:
+class Controls(NamedTuple):
     """Driver inputs: chain tension Tc >= 0 (N), front and rear brake demands >= 0 (N m)."""
 
     Tc: float
@@ -304,8 +303,7 @@ class Controls:
 NO_CONTROLS = Controls(0.0, 0.0, 0.0)  # no chain tension, no brakes
 
 
-@dataclass(frozen=True)
-class BodyLoad:
+class BodyLoad(NamedTuple):
     """A force (world axes, N) at a world point (m) plus a couple (N m, counter-clockwise)."""
 
     name: str
@@ -320,8 +318,7 @@ class BodyLoad:
         return rx * self.force[1] - ry * self.force[0] + self.torque
 
 
-@dataclass(frozen=True)
-class LoadSet:
+class LoadSet(NamedTuple):
     """Every applied load on the four bodies and the named quantities behind them."""
 
     loads: tuple[BodyLoad, ...]
