@@ -147,8 +147,11 @@ class Drive:
         x = (t - g.t0) / g.dt
         n = len(g.values) - 1
         i, w = (0, 0.0) if x <= 0.0 else (n - 1, 1.0) if x >= n else (int(x), x - int(x))
-        return DriveSample(*(float(sig.values[i] * (1.0 - w) + sig.values[i + 1] * w)
-                             for sig in (g, self.u, self.x_ref, self.Sf, self.Sr)))
+        def at(sig):
+            v = sig.values
+            return float(v[i] * (1.0 - w) + v[i + 1] * w)
+
+        return DriveSample(at(g), at(self.u), at(self.x_ref), at(self.Sf), at(self.Sr))
 
 
 LOAD_MARGIN = 0.05  # 1, share of the in-plane total load each wheel keeps (the manoeuvre's 5 %)

@@ -104,13 +104,13 @@ def body_coordinates(bike: Motorcycle, q, qd, arm_ref: float) -> tuple[np.ndarra
 def natural_coordinates(bike: Motorcycle, pos, vel) -> tuple[np.ndarray, np.ndarray]:
     """Natural coordinates and rates (forces.COORDS) from Exudyn node coordinates (absolute,
     node order) and velocities; inverse of :func:`body_coordinates` on the constraint set."""
-    th2, w2 = float(pos[5]), float(vel[5])
+    p, v = np.asarray(pos, dtype=float).tolist(), np.asarray(vel, dtype=float).tolist()
+    th2, w2 = p[5], v[5]
     c2, s2 = math.cos(th2), math.sin(th2)
     ox, oy = _frame_offset(bike, c2, s2)
-    q = np.array([pos[0], pos[1], pos[2], pos[3] - ox, pos[4] - oy, c2, s2,
-                  pos[9], pos[10], pos[11]])
-    qd = np.array([vel[0], vel[1], vel[2], vel[3] + w2 * oy, vel[4] - w2 * ox, -s2 * w2,
-                   c2 * w2, vel[9], vel[10], vel[11]])
+    q = np.array([p[0], p[1], p[2], p[3] - ox, p[4] - oy, c2, s2, p[9], p[10], p[11]])
+    qd = np.array([v[0], v[1], v[2], v[3] + w2 * oy, v[4] - w2 * ox, -s2 * w2, c2 * w2,
+                   v[9], v[10], v[11]])
     return q, qd
 
 
