@@ -437,7 +437,8 @@ def exudyn_body_forces(m: ExudynModel, q, qd, inputs: Inputs, t: float = 0.0,
                        q_eval=None, qd_eval=None) -> np.ndarray:
     """Exudyn's applied generalised forces (ODE2 right-hand side without constraint
     reactions, 12,) at the natural state (q_eval, qd_eval) after the per-step update at
-    (q, qd) and time t (s); q_eval defaults to q (the linearisation point itself)."""
+    (q, qd) and time t (s); q_eval defaults to q (the state the per-step inputs were set
+    at)."""
     upd = StepUpdater(m, inputs, 0.0, 1.0)
     m.set_initial_state(q, qd)
     upd.update(t, record=False)
@@ -567,7 +568,8 @@ def run(model: ExudynModel, q0, qd0, inputs: Inputs, t0: float, t1: float,
                            f"(dt = {opt.dt} s): {reason}")
     upd.finish(t1)
     upd.stats = {"steps": int(solver.it.currentStepIndex),
-                 "newton_iterations": int(solver.it.newtonStepsCount)}
+                 "newton_iterations": int(solver.it.newtonStepsCount),
+                 "jacobians": int(solver.it.newtonJacobiCount)}
     return upd
 
 
