@@ -93,6 +93,35 @@ def test_reference_configuration_has_zero_strokes(bike):
 
 # ---------------------------------------------------------------- forces at sample states
 
+def test_symbolic_laws_evaluate_like_the_numpy_laws():
+    """The laws recorded with exudyn.symbolic (one expression, variables set afterwards)
+    evaluate to the numpy laws: tyre load with lift-off and damping band, slip force,
+    suspension with stops and progressive spring, brake couple, drag and lift."""
+    from moto_exu.inplane.exudyn_laws import SYMBOLIC, esym
+
+    a, b = esym.Real("a", 0.0), esym.Real("b", 0.0)
+    laws = [
+        lambda x, y, ops: fo.tyre_normal_force(x, y, 1.5e5, 150.0, 0.002, ops),
+        lambda x, y, ops: fo.longitudinal_force(
+            fo.longitudinal_slip(30.0 + y, -100.0 * (1 + x), 0.3, 0.5, ops), 900.0, 12.0, 1.6,
+            1.3, 0.1, ops),
+        lambda x, y, ops: fo.suspension_force(20.0 * x, y, 1.6e4, 900.0, 300.0, 0.115, 5e5,
+                                              0.4, ops),
+        lambda x, y, ops: fo.brake_torque(500.0, 50.0 * x, 0.3, 0.5, ops),
+        lambda x, y, ops: fo.aero_force(30.0 * y, 1.2, 0.3, 0.05, ops)[0],
+    ]
+    rng = np.random.default_rng(4)
+    xs, ys = rng.uniform(-0.002, 0.008, 50), rng.uniform(-2.0, 2.0, 50)
+    for law in laws:
+        expr = law(a, b, SYMBOLIC)
+        got = []
+        for x, y in zip(xs, ys, strict=True):
+            a.SetValue(float(x))
+            b.SetValue(float(y))
+            got.append(expr.Evaluate())
+        np.testing.assert_allclose(got, law(xs, ys, fo.NUMPY), rtol=1e-13, atol=1e-9)
+
+
 @pytest.mark.parametrize("name", ["reference", "anti-dive", "progressive", "pinion-down"])
 def test_forces_at_sample_states_equal_the_shared_law(bike, name):
     """Exudyn's applied generalised forces equal the shared loads, stops and lift-off

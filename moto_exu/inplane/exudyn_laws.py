@@ -7,9 +7,9 @@ Newton iterations, without calling Python. So the laws act on the state at the s
 nonlinearities (tyre lift-off, the Magic Formula, suspension stops, a progressive spring)
 included, and nothing physical is written a second time.
 
-Inputs that change from step to step (the brake demands, the anti-dive force, the road under
-each wheel) are named symbolic variables of a :class:`StepInputs`, set once per step before
-Newton runs.
+Inputs that change from step to step (g*, the chain tension and direction, the brake demands,
+the anti-dive force, the road under each wheel) are named symbolic variables of a
+:class:`StepInputs`, set once per step before Newton runs.
 """
 
 from __future__ import annotations
@@ -44,10 +44,9 @@ class StepInputs:
     """Named symbolic variables for the per-step inputs of the user functions.
 
     g_star: apparent gravity, m/s^2; Tc: chain tension, N; chain_ux, chain_uy: the chain's
-    direction (:func:`forces.chain_direction`); MFf, MFr: brake demands, N m;
-    F_anti_dive: anti-dive
-    linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and slope (1)
-    under the rear and front wheel.
+    direction (:func:`forces.chain_direction`); MFf, MFr: brake demands, N m; F_anti_dive:
+    anti-dive linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and
+    slope (1) under the rear and front wheel.
     """
 
     def __init__(self):
@@ -62,10 +61,6 @@ class StepInputs:
         if self._values[name] != value:
             self._values[name] = value
             self.vars[name].SetValue(value)
-
-    def value(self, name: str) -> float:
-        """The value last set."""
-        return self._values[name]
 
 
 @dataclass
