@@ -70,6 +70,9 @@ def _window(res, s0, s1, key, static=None):
     return getattr(res, key)[m] - (static[key] if static else 0.0)
 
 
+VISIBLE_REDUCTION = 0.01  # 1, smallest relative reduction counted as a variant's effect
+
+
 def inplane_features(runs: dict, static: dict) -> list[tuple[str, str, str, bool]]:
     """Paper-guide section 7 features from the Exudyn runs (strokes > 0 compress), strokes
     and pitch relative to the static equilibrium."""
@@ -96,7 +99,9 @@ def inplane_features(runs: dict, static: dict) -> list[tuple[str, str, str, bool
             continue
         a = np.abs(_window(ref, 100, 250, key, static)).max()
         b = np.abs(_window(run, 100, 250, key, static)).max()
-        rows.append((f"{name}: {what} in braking", "reduced", f"{b:.5g} vs {a:.5g}", b < a))
+        rows.append((f"{name}: {what} in braking", "reduced",
+                     f"{b:.5g} vs {a:.5g} ({100.0 * (b / a - 1.0):+.1f} %)",
+                     b < (1.0 - VISIBLE_REDUCTION) * a))
     run = runs.get("exudyn-pinion-down")
     if run is not None:
         def change(s0, s1):
@@ -155,7 +160,9 @@ constraint violation {m['constraint_violation']:.1e}; rate-penalty share of the 
 
 ## In-plane analysis (Figs. 7-9, Exudyn engine)
 
-Strokes (> 0 compression) and pitch relative to the static equilibrium under g.
+Strokes (> 0 compression) and pitch relative to the static equilibrium under g; peaks over
+100-250 m. A variant counts as reducing a peak when it cuts it by at least
+{100 * VISIBLE_REDUCTION:g} % (smaller changes are shown, not counted).
 
 {_table(inplane_features(inplane, static_state(bike)))}
 
