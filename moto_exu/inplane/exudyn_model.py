@@ -199,14 +199,12 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
     m.items["fork_slide"] = mbs.AddObject(ei.ObjectJointPrismatic2D(
         markerNumbers=[mk["front"], mk["frame_axis"]], axisMarker0=[-se, ce, 0.0],
         normalMarker1=[ce, se, 0.0], constrainRotation=False))
-    # the laws are the user functions (exudyn_laws); stiffness and damping are not used
+    # the laws are the user functions (exudyn_laws): with one, Exudyn uses neither the
+    # connector's stiffness nor its damping, not even in the Jacobian (checked: same steps)
     m.items["fork"] = mbs.AddObject(ei.ObjectConnectorLinearSpringDamper(
-        markerNumbers=[mk["frame_axis"], mk["front"]], axisMarker0=[-se, ce, 0.0],
-        stiffness=ip.fork_k, damping=ip.fork_c))
-    l2 = ip.l12 ** 2
+        markerNumbers=[mk["frame_axis"], mk["front"]], axisMarker0=[-se, ce, 0.0]))
     m.items["shock"] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
-        markerNumbers=[mk["frame_P2"], mk["arm_P2"]], stiffness=ip.shock_k * l2,
-        damping=ip.shock_c * l2))
+        markerNumbers=[mk["frame_P2"], mk["arm_P2"]]))
     for name, (carrier, wheel) in {"brake_f": (mk["frame_G4"], mk["front"]),
                                    "brake_r": (mk["arm_G1"], mk["rear"])}.items():
         m.items[name] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
@@ -259,8 +257,8 @@ def degrees_of_freedom(m: ExudynModel) -> int:
 # ---------------------------------------------------------------- inputs and per-step update
 
 class StepUpdater:
-    """Pre-step function: evaluates the shared loads once per step and writes them into the
-    Exudyn items; records the outputs on the grid t0 + k dt_out.
+    """Pre-step function: runs the speed controller and sets the user functions' per-step
+    inputs once per step; records the outputs on the grid t0 + k dt_out.
 
     Each step's size is read from the solver (``solver`` given; else ``dt``): a step Exudyn
     repeats with a smaller size (after a failed Newton iteration) calls the pre-step again
@@ -323,7 +321,7 @@ class StepUpdater:
         q, qd = natural_coordinates(m.bike, pos, vel)
         acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
         a2 = self._pivot_acceleration(pos, vel, acc)
-        q_end = q + qd * h  # the guard's geometry at the step's end (slow: first order)
+        q_end = q + qd * h  # step-end configuration for the guard and the chain direction
         c = self.inp.controls(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
                               com_geometry(m.bike, q_end))
         new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
