@@ -272,6 +272,8 @@ class StepUpdater:
                  t0: float = 0.0, solver=None):
         self.m, self.inp, self.dt, self.dt_out, self.t0 = model, inputs, dt, dt_out, t0
         self.solver = solver  # Exudyn dynamic solver (current step size), None: fixed dt
+        # the solver's live iteration and convergence records (references, read every step)
+        self._it, self._conv = (solver.it, solver.conv) if solver is not None else (None, None)
         self.n_out = 0  # outputs written so far (next output time t0 + n_out dt_out)
         self.rows: list[tuple] = []
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
@@ -284,7 +286,7 @@ class StepUpdater:
 
     def step_size(self) -> float:
         """Size of the step being taken, s."""
-        return self.solver.it.currentStepSize if self.solver is not None else self.dt
+        return self._it.currentStepSize if self.solver is not None else self.dt
 
     def __call__(self, mbs, t: float) -> bool:
         """Exudyn pre-step hook. Exudyn passes the step's end time t (s) while the state is
@@ -299,9 +301,9 @@ class StepUpdater:
         ``jacobian_after`` iterations (None: leave it to the solver's settings)."""
         if self.solver is None or self.jacobian_after is None:
             return
-        n = self.solver.it.newtonStepsCount
+        n = self._it.newtonStepsCount
         if n - self._newton_count > self.jacobian_after:
-            self.solver.conv.jacobianUpdateRequested = True
+            self._conv.jacobianUpdateRequested = True
         self._newton_count = n
 
     def update(self, t: float, h: float | None = None, record: bool = True,
