@@ -195,6 +195,32 @@ def test_static_equilibrium_agrees_with_the_handwritten_engine(bike, name, g_sta
     assert le.Nf == pytest.approx(lh.Nf, abs=1e-6) and le.Nr == pytest.approx(lh.Nr, abs=1e-6)
 
 
+def test_energy_is_conserved_without_dissipation(bike):
+    """No damping, friction, drag or drive at constant g: a 3 s free oscillation keeps the
+    model's energy (hand-written kinetic energy plus gravity and elastic energy of the shared
+    laws, evaluated on Exudyn's states) with the trapezoidal rule (spectral radius 1, tight
+    Newton), the drift falling at least threefold when the step halves (second order)."""
+    for path in ("inplane.fork_c", "inplane.shock_c", "inplane.tyre_c_f", "inplane.tyre_c_r",
+                 "inplane.mf_B", "gross.f_roll", "gross.CdA", "gross.CzA"):
+        bike = bike.with_value(path, 0.0)
+    model = hw.Model.build(bike)
+    q0 = hw.static_equilibrium(bike, G)
+    qd0 = np.zeros(10)
+    qd0[[1, 4, 8]], qd0[6] = 0.2, 0.3
+    J = hw.constraint_jacobian(bike, q0)
+    qd0 -= J.T @ np.linalg.solve(J @ J.T, J @ qd0)
+    e_osc = model.energy(q0, qd0, G) - model.energy(q0, np.zeros(10), G)
+    drifts = []
+    for dt in (1e-3, 0.5e-3):
+        opt = ex.SolverOptions(dt=dt, spectral_radius=1.0, newton_rtol=1e-10)
+        _, q, qd = ex.simulate_free_exudyn(bike, q0, qd0, 3.0, g_star=G, opt=opt)
+        E = np.array([model.energy(a, b, G) for a, b in zip(q, qd, strict=True)])
+        drifts.append(np.max(np.abs(E - E[0])) / e_osc)
+        assert max(np.max(np.abs(hw.constraints(bike, a))) for a in q) < 1e-8
+        assert np.ptp(np.arctan2(q[:, 6], q[:, 5])) > 1e-3  # it does oscillate
+    assert e_osc > 1.0 and drifts[0] < 3e-5 and drifts[1] < drifts[0] / 3.0, (e_osc, drifts)
+
+
 def test_static_sag_holds_in_time(bike):
     """Released at rest from the static equilibrium, the Exudyn model stays there."""
     q0 = hw.static_equilibrium(bike, G)
