@@ -195,6 +195,16 @@ def test_static_equilibrium_agrees_with_the_handwritten_engine(bike, name, g_sta
     assert le.Nf == pytest.approx(lh.Nf, abs=1e-6) and le.Nr == pytest.approx(lh.Nr, abs=1e-6)
 
 
+@pytest.mark.parametrize(("options", "word"), [({"dt": 0.0}, "dt must be > 0"),
+                                              ({"dt": 0.05}, "output interval"),
+                                              ({"spectral_radius": 1.5}, "spectral_radius"),
+                                              ({"newton_rtol": 0.0}, "newton_rtol"),
+                                              ({"jacobian_after": 0}, "jacobian_after")])
+def test_bad_solver_options_are_refused(options, word):
+    with pytest.raises(ValueError, match=word):
+        ex.SolverOptions(**options)
+
+
 def test_energy_is_conserved_without_dissipation(bike):
     """No damping, friction, drag or drive at constant g: a 3 s free oscillation keeps the
     model's energy (hand-written kinetic energy plus gravity and elastic energy of the shared

@@ -524,6 +524,21 @@ class SolverOptions:
     jacobian_per_step: bool = False  # modified Newton: a new Jacobian every step, else on need
     jacobian_after: int = 2  # on need: a new Jacobian after a step of more Newton iterations
 
+    def __post_init__(self):
+        checks = ((self.dt > 0.0, f"dt must be > 0 s, got {self.dt}"),
+                  (self.dt_out > 0.0, f"dt_out must be > 0 s, got {self.dt_out}"),
+                  (self.dt <= self.dt_out * (1.0 + 1e-12),
+                   f"dt ({self.dt} s) must not exceed the output interval dt_out "
+                   f"({self.dt_out} s): the outputs would be interpolated across steps"),
+                  (0.0 <= self.spectral_radius <= 1.0,
+                   f"spectral_radius must be in [0, 1], got {self.spectral_radius}"),
+                  (self.newton_rtol > 0.0, f"newton_rtol must be > 0, got {self.newton_rtol}"),
+                  (self.jacobian_after >= 1,
+                   f"jacobian_after must be >= 1, got {self.jacobian_after}"))
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(f"Exudyn solver options: {message}")
+
 
 def _simulation_settings(opt: SolverOptions, t0: float, t1: float) -> exu.SimulationSettings:
     sim = exu.SimulationSettings()
