@@ -78,15 +78,23 @@ class Uniform:
 
     def __call__(self, t: float) -> float:
         """Value at time t (s)."""
+        return self.at(*self.locate(t))
+
+    def locate(self, t: float) -> tuple[int, float]:
+        """(i, w): time t (s) lies a fraction w of the way from sample i to i + 1 (clamped)."""
         x = (t - self.t0) / self.dt
         n = len(self.values) - 1
-        if x <= 0.0:
-            return float(self.values[0])
+        if x <= 0.0 or n == 0:
+            return 0, 0.0
         if x >= n:
-            return float(self.values[n])
+            return n, 0.0
         i = int(x)
-        w = x - i
-        return float(self.values[i] * (1.0 - w) + self.values[i + 1] * w)
+        return i, x - i
+
+    def at(self, i: int, w: float) -> float:
+        """Value a fraction w of the way from sample i to i + 1."""
+        v = self.values
+        return float(v[i]) if w == 0.0 else float(v[i] * (1.0 - w) + v[i + 1] * w)
 
 
 class DriveSample(NamedTuple):
@@ -141,17 +149,11 @@ class Drive:
                    uni(np.interp(tg, t, man.Sr)), uni(np.interp(tg, t, s)))
 
     def sample(self, t: float) -> DriveSample:
-        """g*, u, x_ref, Sf, Sr at time t (s), interpolated like :class:`Uniform` with one
-        index lookup (all signals share one grid)."""
-        g = self.g_star
-        x = (t - g.t0) / g.dt
-        n = len(g.values) - 1
-        i, w = (0, 0.0) if x <= 0.0 else (n - 1, 1.0) if x >= n else (int(x), x - int(x))
-        def at(sig):
-            v = sig.values
-            return float(v[i] * (1.0 - w) + v[i + 1] * w)
-
-        return DriveSample(at(g), at(self.u), at(self.x_ref), at(self.Sf), at(self.Sr))
+        """g*, u, x_ref, Sf, Sr at time t (s), with one index lookup (all signals share one
+        grid)."""
+        i, w = self.g_star.locate(t)
+        return DriveSample(*(sig.at(i, w) for sig in (self.g_star, self.u, self.x_ref,
+                                                        self.Sf, self.Sr)))
 
 
 LOAD_MARGIN = 0.05  # 1, share of the in-plane total load each wheel keeps (the manoeuvre's 5 %)

@@ -509,12 +509,13 @@ def static_equilibrium_exudyn(bike: Motorcycle, g_star: float) -> np.ndarray:
 class SolverOptions:
     """Numerical settings of the Exudyn run (not physics).
 
-    The default step, 1 ms, meets the validation tolerances against the hand-written engine
-    over the whole simple-circuit lap, tyre lifts, touchdowns and suspension stops included,
-    with a margin of 1.7 (docs/inplane-validation.md: the error is second order in dt and
-    largest where the motorcycle rattles on its stops; 2.5 ms suffices on flat ground without
-    such events). The Newton tolerance and the Jacobian policy change no validated output by
-    more than 1 % of its tolerance (measured there).
+    The default step, 1/1200 s, meets the validation tolerances against the hand-written
+    engine over every real run of the tests: the simple-circuit lap with a margin of 2.3, the
+    command line's short Mugello run (a stoppie) with 1.19 (1 ms fails there; see
+    docs/inplane-validation.md: the error is second order in dt and largest where the
+    motorcycle rattles on its stops or balances on the front wheel; 2.5 ms suffices on flat
+    ground without such events). The Newton tolerance and the Jacobian policy change no
+    validated output by more than 1 % of its tolerance (measured there).
     """
 
     dt: float = 1.0 / 1200.0  # s, fixed time step
