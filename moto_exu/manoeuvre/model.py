@@ -14,6 +14,11 @@ squares the OCP penalises). Both lateral tyre forces follow their relaxation law
 force is "the result of steering" (the paper) and both tyres' stiffnesses act on the motion.
 The parameters enter as a CasADi vector so that one transcribed problem serves every
 parameter variation (sweeps warm-start, sensitivities come from the same NLP).
+
+The road (``ROAD``): gravity's direction cosines in the vehicle's road-plane frame (x along
+the vehicle's heading in the road plane, y right in it, z down the road normal) and the road's
+normal curvature along the path, > 0 in a dip. ``f`` and ``outputs`` are the flat road
+(``FLAT_ROAD``); ``f_road`` and ``outputs_road`` take the road as a fourth input.
 """
 
 from __future__ import annotations
@@ -29,6 +34,20 @@ STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Bf", "Br", "delta")
 CONTROLS = ("jdelta", "jBf", "jBr")
 PARAMS = tuple(f.name for f in fields(GrossParameters))
 ACCELERATIONS = ("du", "dv", "dr", "domega")  # u', v', r', phi''
+ROAD = ("gx", "gy", "gz", "kappa_n")  # 1, 1, 1, 1/m (see the module docstring)
+FLAT_ROAD = (0.0, 0.0, 1.0, 0.0)
+
+
+def road_vector(slope, bank, kappa_n, alpha, ops=np):
+    """The model's road input ``ROAD`` from the road's slope (rad, > 0 uphill), bank (rad,
+    > 0 right edge lower), normal curvature (1/m, > 0 dip) and the vehicle's heading relative
+    to the road tangent ``alpha`` (rad, > 0 right): gravity in the road frame is
+    g (-sin(slope), cos(slope) sin(bank), cos(slope) cos(bank)), rotated by alpha about the
+    road normal into the vehicle's heading."""
+    gxr, gyr = -ops.sin(slope), ops.cos(slope) * ops.sin(bank)
+    ca_, sa = ops.cos(alpha), ops.sin(alpha)
+    return (gxr * ca_ + gyr * sa, -gxr * sa + gyr * ca_, ops.cos(slope) * ops.cos(bank),
+            kappa_n)
 
 
 def param_vector(gross: GrossParameters) -> np.ndarray:
@@ -66,20 +85,26 @@ class GrossMotion:
         self.x = ca.SX.sym("x", len(STATES))
         self.c = ca.SX.sym("c", len(CONTROLS))
         self.p = ca.SX.sym("p", len(PARAMS))
+        self.road = ca.SX.sym("road", len(ROAD))
         self._P = {k: self.p[i] for i, k in enumerate(PARAMS)}
+        self._R = {k: self.road[i] for i, k in enumerate(ROAD)}
         self._X = {k: self.x[i] for i, k in enumerate(STATES)}
         self._C = {k: self.c[i] for i, k in enumerate(CONTROLS)}
         self.xdot, self.out = self._build()
-        args = [self.x, self.c, self.p]
-        self.f = ca.Function("gross_dynamics", args, [self.xdot], ["x", "c", "p"], ["xdot"])
-        self.outputs = ca.Function("gross_outputs", args, [ca.vertcat(*self.out.values())],
-                                   ["x", "c", "p"], ["y"])
+        y = ca.vertcat(*self.out.values())
+        args, names = [self.x, self.c, self.p, self.road], ["x", "c", "p", "road"]
+        self.f_road = ca.Function("gross_dynamics_road", args, [self.xdot], names, ["xdot"])
+        self.outputs_road = ca.Function("gross_outputs_road", args, [y], names, ["y"])
+        flat = ca.DM(FLAT_ROAD)
+        xdot, y = (ca.substitute(e, self.road, flat) for e in (self.xdot, y))
+        self.f = ca.Function("gross_dynamics", args[:3], [xdot], names[:3], ["xdot"])
+        self.outputs = ca.Function("gross_outputs", args[:3], [y], names[:3], ["y"])
         self.output_names = tuple(self.out)
 
     def _balance(self, acc):
         """Forces and the residuals of the four equations of motion for accelerations ``acc``
         = (u', v', r', phi''); the residuals are linear in ``acc`` (docs/model.md)."""
-        P, X = self._P, self._X
+        P, X, R = self._P, self._X, self._R
         du, dv, dr, dom = (acc[i] for i in range(4))
         u, v, r, phi, om = X["u"], X["v"], X["r"], X["phi"], X["omega"]
         Ff, Fr, delta = X["Ff"], X["Fr"], X["delta"]
@@ -89,17 +114,21 @@ class GrossMotion:
         s, c = ca.sin(phi), ca.cos(phi)
         H = P["rt"] + e * c
         drag = 0.5 * P["rho"] * P["CdA"] * u**2
-        # total load: weight - lift + m a_G(up); a_G(up) = -e (c phi'^2 + s phi'')
-        n_tot = m * P["g"] - 0.5 * P["rho"] * P["CzA"] * u**2 - m * e * (c * om**2 + s * dom)
+        # total load: road-normal weight + m u^2 kappa_n (dips) - lift + m a_G(up);
+        # a_G(up) = -e (c phi'^2 + s phi''), the CoM's acceleration up the road normal
+        n_tot = (m * (P["g"] * R["gz"] + u**2 * R["kappa_n"]) - 0.5 * P["rho"] * P["CzA"] * u**2
+                 - m * e * (c * om**2 + s * dom))
         Sf = X["Bf"] - P["Iw_f"] / P["R_f"] ** 2 * du  # ground force = rim force - spin-up
         Sr = X["Br"] - P["Iw_r"] / P["R_r"] ** 2 * du
         # front tyre forces act in the steered wheel's frame (ground steer angle delta)
         Fxf = Sf * ca.cos(delta) - Ff * ca.sin(delta)
         Fyf = Sf * ca.sin(delta) + Ff * ca.cos(delta)
         Sx = Fxf + Sr - P["f_roll"] * n_tot  # net longitudinal ground force, N
+        # gravity's road-plane components act at the CoM: no moment about it
         res = ca.vertcat(
-            m * (du - v * r - e * s * dr - 2 * e * c * r * om) - (Sx - drag),
-            m * (dv + u * r - e * s * r**2 + e * c * dom - e * s * om**2) - (Fyf + Fr),
+            m * (du - v * r - e * s * dr - 2 * e * c * r * om) - (Sx - drag + m * P["g"] * R["gx"]),
+            m * (dv + u * r - e * s * r**2 + e * c * dom - e * s * om**2)
+            - (Fyf + Fr + m * P["g"] * R["gy"]),
             Ix * dom - Ixz * c * dr + (Iz - Iy) * s * c * r**2 + Ie * c * u * r
             - (e * s * n_tot - H * (Fyf + Fr)),
             (Iy * s**2 + Iz * c**2) * dr + 2 * (Iy - Iz) * s * c * r * om
@@ -134,8 +163,9 @@ class GrossMotion:
                           C["jdelta"])
         m = P["m"]
         out = {"Nf": F["Nf"], "Nr": F["Nr"], "Sf": F["Sf"], "Sr": F["Sr"], "jFf": dFf,
-               "ax": (F["Sx"] - F["drag"]) / m,  # CoM longitudinal acceleration, m/s^2
-               "ay": (F["Fyf"] + Fr) / m,  # CoM lateral acceleration, m/s^2
+               # CoM accelerations in the road plane, m/s^2 (gravity's components included)
+               "ax": (F["Sx"] - F["drag"]) / m + P["g"] * self._R["gx"],
+               "ay": (F["Fyf"] + Fr) / m + P["g"] * self._R["gy"],
                "lam_f": lam_f, "lam_r": lam_r, "H": F["H"],
                "steer": handlebar_angle(delta, phi, P["caster"], ca),
                **{k: acc[i] for i, k in enumerate(ACCELERATIONS)}}

@@ -17,7 +17,15 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from moto_exu.manoeuvre import curvilinear as cv
-from moto_exu.manoeuvre.model import CONTROLS, PARAMS, STATES, GrossMotion, Scales
+from moto_exu.manoeuvre.model import (
+    CONTROLS,
+    FLAT_ROAD,
+    PARAMS,
+    STATES,
+    GrossMotion,
+    Scales,
+    road_vector,
+)
 from moto_exu.manoeuvre.transcription import SpaceOCP
 from moto_exu.params import RiderParameters
 
@@ -68,16 +76,29 @@ def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:
     return np.array([xs[k] for k in OCP_STATES]), np.array([cs[k] for k in CONTROLS])
 
 
-def track_data(track, margin: float):
-    """Track data at arc lengths s, in vehicle signs: rows kappa_sae, right and left room (m).
+ROAD_ROWS = ("slope", "bank", "kappa_n")  # the 3D road's rows of the track data
 
-    Curvature and widths are interpolated by C2 cubic splines through the track's nodes
-    (periodic on closed tracks): a piecewise-linear curvature would be only C0 and would cap
-    the collocation's convergence at second order in the mesh step.
+
+def is_3d(track) -> bool:
+    """Whether the track carries a 3D road (slope, bank, normal curvature)."""
+    return bool(getattr(track, "is_3d", False))
+
+
+def track_data(track, margin: float):
+    """Track data at arc lengths s, in vehicle signs: rows kappa_sae (the road-plane, i.e.
+    geodesic, curvature), right and left room (m); on a 3D track also slope (rad, > 0 uphill),
+    bank (rad, > 0 right edge lower) and the normal curvature kappa_n (1/m, > 0 dip).
+
+    All rows are interpolated by C2 cubic splines through the track's nodes (periodic on
+    closed tracks): a piecewise-linear curvature would be only C0 and would cap the
+    collocation's convergence at second order in the mesh step.
     """
     sn = np.asarray(track.s_nodes, float)
     bc = "periodic" if track.closed else "not-a-knot"
     rows = [-track.curvature(sn), track.width_right(sn) - margin, track.width_left(sn) - margin]
+    if is_3d(track):
+        road = track.road(sn)
+        rows += [road[k] for k in ROAD_ROWS]
     if track.closed:
         rows = [np.append(r[:-1], r[0]) if np.isclose(sn[-1], track.length) else r for r in rows]
     spline = CubicSpline(sn, np.vstack(rows), axis=1, bc_type=bc)
@@ -85,6 +106,26 @@ def track_data(track, margin: float):
     def data(s):
         return spline(np.asarray(s, float))
     return data
+
+
+def road_inputs(track, s, alpha) -> np.ndarray:
+    """The model's road input (``model.ROAD`` rows, shape (4, len(s))) along ``track`` at arc
+    lengths s (m) for relative headings alpha (rad, > 0 right); the flat road on 2D tracks."""
+    s = np.asarray(s, float)
+    if not is_3d(track):
+        return np.tile(np.array(FLAT_ROAD)[:, None], (1, s.size))
+    road = track.road(s)
+    return np.vstack(road_vector(*(road[k] for k in ROAD_ROWS), np.asarray(alpha, float)))
+
+
+def road_columns(track, s) -> dict:
+    """The road's result columns at arc lengths s (m): slope, bank (rad), kappa_n (1/m) and
+    the centre line's elevation z (m); zeros on 2D tracks."""
+    s = np.asarray(s, float)
+    if not is_3d(track):
+        return {k: np.zeros_like(s) for k in ROAD_ROWS + ("z",)}
+    road = track.road(s)
+    return {k: np.asarray(road[k], float) for k in ROAD_ROWS + ("z",)}
 
 
 def rider_penalty(c, P):
@@ -121,13 +162,17 @@ def build_ocp(track, settings: ManoeuvreSettings, scales: Scales = Scales()) -> 
     x = ca.SX.sym("x", len(OCP_STATES))
     c = ca.SX.sym("c", len(CONTROLS))
     p = ca.SX.sym("p", len(PARAMS) + len(RIDER) + len(BC_PARAMS))
-    d = ca.SX.sym("d", 3)
+    d = ca.SX.sym("d", 3 + (len(ROAD_ROWS) if is_3d(track) else 0))
     P = {k: p[i] for i, k in enumerate(PARAMS + RIDER + BC_PARAMS)}
     X = {k: x[i] for i, k in enumerate(OCP_STATES)}
     pm = p[:len(PARAMS)]
     xm = x[: len(STATES)]
-    xdot = model.f(xm, c, pm)
-    y = dict(zip(model.output_names, ca.vertsplit(model.outputs(xm, c, pm)), strict=False))
+    if is_3d(track):  # 2D tracks keep the flat model, without road inputs
+        road = ca.vertcat(*road_vector(d[3], d[4], d[5], X["alpha"], ops=ca))
+        xdot, yv = model.f_road(xm, c, pm, road), model.outputs_road(xm, c, pm, road)
+    else:
+        xdot, yv = model.f(xm, c, pm), model.outputs(xm, c, pm)
+    y = dict(zip(model.output_names, ca.vertsplit(yv), strict=False))
     kappa = d[0]
     sd = cv.sdot(X["u"], X["v"], X["n"], X["alpha"], kappa)
     dxds = ca.vertcat(xdot, cv.ndot(X["u"], X["v"], X["alpha"]),

@@ -6,6 +6,8 @@ signs (n, alpha, v, r, phi, delta, steer, lateral forces and accelerations > 0 t
 ``delta`` is the kinematic steering angle in the road plane, ``steer`` the handlebar angle
 about the steering axis (the paper's Fig. 6); ``Bf``, ``Br`` are rim forces (wheel torque over
 rolling radius), ``Sf``, ``Sr`` the ground forces, which differ by the wheels' spin-up.
+The road: ``slope`` (> 0 uphill), ``bank`` (> 0 right edge lower), ``kappa_n`` (normal
+curvature, > 0 in a dip) and the centre line's elevation ``z``; all zero on 2D tracks.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ COLUMNS = {
     "jBr": "N/s", "jdelta": "rad/s",
     "du": "m/s^2", "dv": "m/s^2", "dr": "rad/s^2", "domega": "rad/s^2",  # u', v', r', phi''
     "kappa": "1/m", "w_left": "m", "w_right": "m",
+    "slope": "rad", "bank": "rad", "kappa_n": "1/m", "z": "m",  # the road (zeros when flat)
 }
 CSV_NAME, JSON_NAME = "manoeuvre.csv", "manoeuvre.json"
 

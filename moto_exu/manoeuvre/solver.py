@@ -26,6 +26,8 @@ from moto_exu.manoeuvre.problem import (
     ManoeuvreSettings,
     build_ocp,
     initial_offset,
+    road_columns,
+    road_inputs,
 )
 from moto_exu.manoeuvre.qss import speed_profile, steady_roll, top_speed
 from moto_exu.manoeuvre.result import COLUMNS, ManoeuvreResult
@@ -256,8 +258,10 @@ class ManoeuvreProblem:
         model = GrossMotion()
         nm = len(model.output_names)
         pm = np.tile(p[: len(PARAMS)][:, None], len(s))
-        Y = np.array(model.outputs.map(len(s))(X[: len(STATES)], Uc, pm)).reshape(nm, -1)
         A = {k: X[i] for i, k in enumerate(OCP_STATES)}
+        road = road_inputs(self.track, s, A["alpha"])
+        Y = np.array(model.outputs_road.map(len(s))(X[: len(STATES)], Uc, pm, road)
+                     ).reshape(nm, -1)
         A["t"] = A["t"] - A["t"][0]  # t(0) = 0 holds to IPOPT's tolerance; make it exact
         A.update({k: Y[i] for i, k in enumerate(model.output_names) if k in COLUMNS})
         A.update(dict(zip(CONTROLS, Uc, strict=True)))
@@ -269,6 +273,7 @@ class ManoeuvreProblem:
         A["psi"] = psi_c - A["alpha"]
         A["kappa"] = tr.curvature(s)
         A["w_left"], A["w_right"] = tr.width_left(s), tr.width_right(s)
+        A.update(road_columns(tr, s))
         A["s"] = s
         arrays = {k: np.asarray(A[k], float) for k in COLUMNS}
         obj = meta.get("objective", float(arrays["t"][-1]))

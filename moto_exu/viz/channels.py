@@ -48,6 +48,10 @@ MANOEUVRE = {  # column -> (sign convention, meaning)
     "kappa": ("ISO, > 0 turning left", "curvature of the reference line"),
     "w_left": ("", "distance from the reference line to the left border"),
     "w_right": ("", "distance from the reference line to the right border"),
+    "slope": ("> 0 uphill", "road slope: the tangent's angle above the horizontal (0 on 2D tracks)"),
+    "bank": ("SAE, > 0 right edge lower", "road bank: the cross slope (0 on 2D tracks)"),
+    "kappa_n": ("> 0 in a dip", "road's normal curvature along its tangent (0 on 2D tracks)"),
+    "z": ("", "elevation of the reference line (0 on 2D tracks)"),
 }
 
 INPLANE = {
