@@ -192,6 +192,23 @@ def test_mesh_convergence_under_a_millisecond(bike, solved):
     assert abs(res.lap_time - coarse.lap_time) < 1e-3
 
 
+MASS_DIMENSION = ("gross.m", "gross.Ix", "gross.Iy", "gross.Iz", "gross.Ixz", "gross.Iw_f",
+                  "gross.Iw_r", "gross.Ie", "gross.rho", "gross.P_max", "gross.S_max",
+                  "rider.force_rate_ref")  # wheels before Ie: they are part of it
+
+
+def test_scaling_every_mass_dimension_keeps_the_lap_time(bike, solved):
+    """Dimensional homogeneity: every parameter with a mass dimension times 0.9 (mass,
+    inertias, Ie, air density, power, thrust, the rider's force rate) leaves the motion and so
+    the lap time unchanged; the warm solve finds it to 1e-5 s (IPOPT tolerance)."""
+    prob, ref = solved
+    scaled = bike
+    for path in MASS_DIMENSION:
+        scaled = scaled.with_value(path, 0.9 * scaled.get(path))
+    res = prob.solve(scaled, warm=ref)
+    assert res.lap_time == pytest.approx(ref.lap_time, abs=1e-5)
+
+
 @pytest.fixture(scope="module")
 def lap(bike):
     """The periodic lap of the simple circuit (beyond the paper's open reference)."""
