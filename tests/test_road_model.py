@@ -138,3 +138,26 @@ def test_road_vector_rotates_gravity_into_the_vehicle_heading():
     direction cosines stay a unit vector (1e-15)."""
     gx, gy, gz, _ = road_vector(0.07, -0.12, 0.0, 0.3)
     assert gx**2 + gy**2 + gz**2 == pytest.approx(1.0, abs=1e-15)
+
+
+def test_quasi_steady_cornering_speed_on_a_banked_circle(bike):
+    """The classic banked curve with friction: u^2 = g R (sin(b) + fa cos(b)) /
+    (cos(b) - fa sin(b)) for a right-hander banked into the turn (no aero, 1e-9 rel)."""
+    from moto_exu.manoeuvre.qss import cornering_speed
+    b = variant(bike, {"CdA": 0.0, "CzA": 0.0, "f_roll": 0.0})
+    g, R, bank = b.gross, 80.0, 0.1
+    road = road_vector(0.0, bank, np.sin(bank) / R, 0.0)
+    u = cornering_speed(g, -np.cos(bank) / R, margin=1.0, road=road)  # ISO: right turn < 0
+    closed = g.g * R * (np.sin(bank) + g.fa * np.cos(bank)) / (np.cos(bank) - g.fa * np.sin(bank))
+    assert u**2 == pytest.approx(closed, rel=1e-9)
+
+
+def test_quasi_steady_profile_climbs_to_the_slope_top_speed(bike):
+    """A long straight at 4 % slope: the quasi-steady profile ends at the power balance's
+    speed (2e-3, as on the level)."""
+    from moto_exu.manoeuvre.qss import speed_profile
+    g, slope = bike.gross, 0.04
+    s = np.linspace(0.0, 8000.0, 4001)
+    road = np.tile(np.array(road_vector(slope, 0.0, 0.0, 0.0))[:, None], (1, s.size))
+    prof = speed_profile(g, s, np.zeros_like(s), u0=20.0, road=road)
+    assert prof.u[-1] == pytest.approx(slope_top_speed(g, slope), rel=2e-3)

@@ -26,6 +26,7 @@ from moto_exu.manoeuvre.problem import (
     ManoeuvreSettings,
     build_ocp,
     initial_offset,
+    is_3d,
     road_columns,
     road_inputs,
 )
@@ -173,7 +174,9 @@ class ManoeuvreProblem:
         pts = self.tr.s_cols if s is None else s
         closed = self.settings.mode == "lap"
         u0 = self.settings.u0 if self.settings.mode == "open" else None
-        prof = speed_profile(bike.gross, pts, self.track.curvature(pts), closed=closed, u0=u0)
+        road = road_inputs(self.track, pts, np.zeros_like(pts)) if is_3d(self.track) else None
+        prof = speed_profile(bike.gross, pts, self.track.curvature(pts), closed=closed, u0=u0,
+                             road=road)
         if s is None:
             self._baselines[bike.gross] = prof
         return prof
