@@ -122,3 +122,15 @@ def test_reports(full):
     assert paths["chart"].stat().st_size > 1000
     assert "gross.h" in paths["sensitivity"].read_text()
     assert json.loads(paths["outcome"].read_text())["exit_code"] == 1
+
+
+def test_a_changed_model_invalidates_cached_cases(monkeypatch):
+    """The cache key holds the model's code: the same case under another model fingerprint
+    gets another key, so a cached result of an older model is solved again."""
+    from moto_exu.params import load_bike
+    from moto_exu.sweep import run as sweep_run
+
+    spec, bike = short_spec(), load_bike("aprilia_250_1998")
+    before = sweep_run.case_key(spec, bike, {})
+    monkeypatch.setattr(sweep_run, "model_fingerprint", lambda: "another model")
+    assert sweep_run.case_key(spec, bike, {}) != before

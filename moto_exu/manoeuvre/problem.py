@@ -10,7 +10,10 @@ by ds/dt. Objective: final time plus the rider's rate penalties (in time, ``[rid
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import asdict, dataclass, fields
+from functools import cache
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -66,6 +69,15 @@ class ManoeuvreSettings:
     def to_dict(self) -> dict:
         """Plain data for metadata."""
         return asdict(self)
+
+
+@cache
+def model_fingerprint() -> str:
+    """SHA-256 of the source of the modules that define the OCP (model, kinematics, this
+    problem, the transcription): part of every cached solve's key."""
+    here = Path(__file__).parent
+    names = ("model.py", "curvilinear.py", "problem.py", "transcription.py")
+    return hashlib.sha256(b"".join((here / n).read_bytes() for n in names)).hexdigest()
 
 
 def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moto_exu.manoeuvre.problem import ManoeuvreSettings
+from moto_exu.manoeuvre.problem import ManoeuvreSettings, model_fingerprint
 from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.manoeuvre.solver import ManoeuvreProblem, SolveError, WarmStart
 from moto_exu.params import Motorcycle
@@ -211,10 +211,10 @@ def case_dir(out_dir: str | Path, label: str) -> Path:
 
 def case_key(spec: SweepSpec, bike: Motorcycle, ipopt: dict) -> str:
     """Hash of a solve's inputs: problem (track, segment, settings), motorcycle and rider,
-    IPOPT options."""
+    IPOPT options and the model's code (a changed model re-solves a cached case)."""
     ident = bike.identity()
     return digest({"problem": spec.problem_key(), "bike": ident["gross"],
-                   "rider": ident.get("rider"), "ipopt": ipopt})
+                   "rider": ident.get("rider"), "ipopt": ipopt, "model": model_fingerprint()})
 
 
 def read_record(case_dir: Path) -> CaseRecord | None:
