@@ -1,8 +1,9 @@
 """Regenerate the shipped track files in tracks/ from /work/shared/data/tracks/mugello.
 
 Run from the repository root:  .venv/bin/python scripts/make_tracks.py [--shared DIR]
-Writes tracks/mugello.xml, tracks/LICENSE-fastest-lap, tracks/mugello_osm.csv,
-tracks/mugello_t1_t3.track and tracks/simple_circuit.track, and prints their facts.
+Writes tracks/mugello.xml, tracks/mugello_3d.xml, tracks/LICENSE-fastest-lap,
+tracks/mugello_osm.csv, tracks/mugello_t1_t3.track and tracks/simple_circuit.track, and
+prints their facts (for 3D tracks also elevation, slope, bank and vertical curvature).
 """
 
 from __future__ import annotations
@@ -133,6 +134,16 @@ def write_osm_csv(src: Path, dst: Path) -> None:
     dst.write_text(head + text, encoding="utf-8")
 
 
+def road_facts(track: Track) -> str:
+    """Elevation range (m), largest |slope|, |bank| (rad) and kappa_n range (1/m), sampled
+    every 0.25 m."""
+    r = track.road(np.linspace(0.0, track.length, int(np.ceil(track.length / 0.25)) + 1))
+    return (f"z {r['z'].min():.3f}..{r['z'].max():.3f} m (range {np.ptp(r['z']):.3f} m), "
+            f"max |slope| {np.abs(r['slope']).max():.4f} rad, max |bank| "
+            f"{np.abs(r['bank']).max():.4f} rad, kappa_n {r['kappa_n'].min():.5f}.."
+            f"{r['kappa_n'].max():.5f} 1/m")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--shared", type=Path, default=Path("/work/shared/data/tracks/mugello"))
@@ -140,6 +151,7 @@ def main() -> None:
     args = ap.parse_args()
     out = args.out
     shutil.copyfile(args.shared / "mugello_2d.xml", out / "mugello.xml")
+    shutil.copyfile(args.shared / "mugello_3d.xml", out / "mugello_3d.xml")
     shutil.copyfile(args.shared / "LICENSE-fastest-lap", out / "LICENSE-fastest-lap")
     write_osm_csv(args.shared / "mugello_osm_closed_2m.csv", out / "mugello_osm.csv")
     lap = load_track(out / "mugello.xml")
@@ -148,9 +160,10 @@ def main() -> None:
     part.to_native(out / "mugello_t1_t3.track")
     circuit = simple_circuit(part)
     circuit.to_native(out / "simple_circuit.track")
-    for name in ("mugello", "mugello_osm", "mugello_t1_t3", "simple_circuit"):
-        t = load_track(out / {"mugello": "mugello.xml", "mugello_osm": "mugello_osm.csv"}.get(
-            name, f"{name}.track"))
+    files = {"mugello": "mugello.xml", "mugello_3d": "mugello_3d.xml",
+             "mugello_osm": "mugello_osm.csv"}
+    for name in ("mugello", "mugello_3d", "mugello_osm", "mugello_t1_t3", "simple_circuit"):
+        t = load_track(out / files.get(name, f"{name}.track"))
         gap, dpsi = t.closure_error()
         sx = np.linspace(0.0, t.length, 2001)
         x, y = t.position(sx)
@@ -158,6 +171,8 @@ def main() -> None:
               f"{np.degrees(dpsi):.4f} deg, x {x.min():.0f}..{x.max():.0f}, "
               f"y {y.min():.0f}..{y.max():.0f}, min radius {1 / np.abs(t.kappa_nodes).max():.1f} m")
         print("   " + t.source.splitlines()[-1])
+        if t.is_3d:
+            print("   " + road_facts(t))
 
 
 if __name__ == "__main__":

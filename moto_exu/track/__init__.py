@@ -1,4 +1,5 @@
-"""Tracks: curvature and widths over arc length, file formats, shipped tracks, builder."""
+"""Tracks: curvature, widths (and for 3D roads slope and bank) over arc length, file formats,
+shipped tracks, builder."""
 
 from moto_exu.track.build import Arc, Clothoid, Straight, build_strip
 from moto_exu.track.formats import (

@@ -15,15 +15,19 @@ from xml.parsers import expat
 import numpy as np
 
 from moto_exu.track.geometry import (
+    ANGLE_TOL_RAD,
     NATIVE_COLUMNS,
+    ROAD_COLUMNS,
     Track,
     TrackError,
     from_centreline,
     validate_nodes,
+    validate_road,
 )
 
 TUMFTM_COLUMNS = ("x_m", "y_m", "w_tr_right_m", "w_tr_left_m")
 NATIVE_KEYS = ("name", "closed", "x0_m", "y0_m", "psi0_rad")
+NATIVE_3D_KEYS = ("dimensions", "z0_m")  # optional: dimensions 2 (default) or 3
 SUFFIXES = (".track", ".xml", ".csv")
 
 
@@ -39,11 +43,12 @@ def _number(text: str, path, field, line) -> float:
         raise _error(path, field, f"cannot parse number {text.strip()!r}", line) from None
 
 
-def _read_table(path: Path, columns, header_prefix_ok: bool):
-    """Comment lines, column header and rows of a commented CSV: (comments, cols, rows, lines).
+def _read_table(path: Path, columns, header_prefix_ok: bool, optional=()):
+    """Comment lines, column header and rows of a commented CSV: (comments, data, lines).
 
     The header is the first line naming ``columns[0]`` (it may start with '#' if
-    header_prefix_ok); ``rows`` maps each wanted column to a float array.
+    header_prefix_ok); ``data`` maps each wanted column, and each ``optional`` column the
+    header names, to a float array.
     """
     text = _read_text(path)
     comments, header, rows, lines = [], None, [], []
@@ -73,9 +78,10 @@ def _read_table(path: Path, columns, header_prefix_ok: bool):
             raise _error(path, c, f"missing column (header has {', '.join(header)})")
     if not rows:
         raise _error(path, "rows", f"no data rows after the header ({', '.join(header)})")
+    wanted = list(columns) + [c for c in optional if c in header]
     data = {c: np.array([_number(r[header.index(c)], path, c, n) for r, n in zip(rows, lines,
                                                                                   strict=True)])
-            for c in columns}
+            for c in wanted}
     return comments, data, np.array(lines)
 
 
@@ -124,16 +130,17 @@ def write_tumftm_csv(track: Track, path, ds: float | None = None) -> None:
 
 
 def read_native(path) -> Track:
-    """Read a native ``.track`` file (see docs/tracks.md)."""
+    """Read a native ``.track`` file, 2D or 3D (see docs/tracks.md)."""
     path = Path(path)
-    comments, d, lines = _read_table(path, NATIVE_COLUMNS, header_prefix_ok=False)
+    comments, d, lines = _read_table(path, NATIVE_COLUMNS, header_prefix_ok=False,
+                                     optional=ROAD_COLUMNS)
     keys, source = {}, []
     for n, body in comments:
         key, sep, value = body.partition(":")
         key = key.strip()
         if sep and key == "source":
             source.append(value.strip())
-        elif sep and key in NATIVE_KEYS:
+        elif sep and key in NATIVE_KEYS + NATIVE_3D_KEYS:
             keys[key] = (value.strip(), n)
     for key in NATIVE_KEYS:
         if key not in keys:
@@ -143,19 +150,39 @@ def read_native(path) -> Track:
         raise _error(path, "closed", f"expected true or false, got {closed_text!r}", n)
     closed = closed_text.lower() == "true"
     pose = [_number(keys[k][0], path, k, keys[k][1]) for k in ("x0_m", "y0_m", "psi0_rad")]
+    road = _native_road(path, keys, d, lines)
     _check_nan(path, d, lines)
     s, k, wl, wr = (d[c] for c in NATIVE_COLUMNS)
-    if closed and s.size and not np.allclose([k[0], wl[0], wr[0]], [k[-1], wl[-1], wr[-1]],
+    firsts = [k, wl, wr] + [d[c] for c in ROAD_COLUMNS if c in d and road]
+    if closed and s.size and not np.allclose([a[0] for a in firsts], [a[-1] for a in firsts],
                                              rtol=0.0, atol=1e-9):
         raise _error(path, "kappa_1pm", "closed track: last row must repeat the first row's "
-                     "curvature and widths", int(lines[-1]))
+                     "curvature, widths (and angles)", int(lines[-1]))
     if s.size and abs(s[0]) > 1e-9:
         raise _error(path, "s_m", f"arc length must start at 0, got {s[0]}", int(lines[0]))
     validate_nodes(s, k, wl, wr, where=str(path), lines=lines, min_points=4,
                    fields=NATIVE_COLUMNS)
     return Track(s, k, wl, wr, x0=pose[0], y0=pose[1], psi0=pose[2], closed=closed,
                  name=keys["name"][0], source="\n".join(source), where=str(path), lines=lines,
-                 fields=NATIVE_COLUMNS)
+                 fields=NATIVE_COLUMNS, road_fields=ROAD_COLUMNS, **road)
+
+
+def _native_road(path, keys, d, lines) -> dict:
+    """Track keywords of a 3D native file (slope, bank, optional rates, z0); {} for 2D."""
+    dims_text, n = keys.get("dimensions", ("2", None))
+    if dims_text not in ("2", "3"):
+        raise _error(path, "dimensions", f"expected 2 or 3, got {dims_text!r}", n)
+    given = [c for c in ROAD_COLUMNS if c in d]
+    if dims_text == "2":
+        if given:
+            raise _error(path, given[0], "3D column in a file without '# dimensions: 3'")
+        return {}
+    for c in ROAD_COLUMNS[:2]:
+        if c not in d:
+            raise _error(path, c, "missing column (required by '# dimensions: 3')")
+    z0 = _number(keys["z0_m"][0], path, "z0_m", keys["z0_m"][1]) if "z0_m" in keys else 0.0
+    names = ("slope", "bank", "slope_rate", "bank_rate")
+    return {"z0": z0, **{k: d[c] for k, c in zip(names, ROAD_COLUMNS, strict=True) if c in d}}
 
 
 def write_native(track: Track, path) -> None:
@@ -207,21 +234,37 @@ def _left_fraction(x, y, bx, by) -> float:
     return float(np.mean(tx * (by - y) - ty * (bx - x) > 0.0))
 
 
+XML_2D_FIELDS = ("arclength", "centerline/x", "centerline/y", "left_boundary/x",
+                 "left_boundary/y", "right_boundary/x", "right_boundary/y", "nl", "nr")
+XML_3D_FIELDS = ("centerline/z", "left_boundary/z", "right_boundary/z", "pitch", "roll",
+                 "pitch_dot", "roll_dot")
+# m: largest disagreement between a 3D file's elevation and the trapezoidal integral of the
+# sine of its slope (fastest-lap integrates so: its Mugello agrees to 1e-12 m)
+ELEVATION_TOL_M = 0.1
+
+
 def read_fastest_lap_xml(path, *, name: str | None = None) -> Track:
     """Read a fastest-lap circuit XML (its y points south; converted to y north).
 
     The physically left border is checked from the boundary points, not trusted from tags.
+    ``<circuit dimensions="3">`` with non-zero z, pitch or roll gives a 3D track (file frame
+    x east, y south, z down: elevation = -z, slope = pitch, bank = roll; docs/tracks.md);
+    a file whose z, pitch and roll are all zero (fastest-lap's mugello_2d.xml also says
+    dimensions="3") is read as 2D.
     """
     path = Path(path)
     el = _parse_xml(path)
     if "circuit" not in el:
         raise _error(path, "circuit", "root element <circuit> missing")
-    kind = el["circuit"]["attrs"].get("type", "")
+    attrs, root_line = el["circuit"]["attrs"], el["circuit"]["line"]
+    kind = attrs.get("type", "")
     if kind not in ("closed", "open"):
         raise _error(path, "type", f"circuit type must be 'closed' or 'open', got {kind!r}",
-                     el["circuit"]["line"])
-    fields = ("arclength", "centerline/x", "centerline/y", "left_boundary/x",
-              "left_boundary/y", "right_boundary/x", "right_boundary/y", "nl", "nr")
+                     root_line)
+    dims = attrs.get("dimensions", "2")
+    if dims not in ("2", "3"):
+        raise _error(path, "dimensions", f"must be 2 or 3, got {dims!r}", root_line)
+    fields = XML_2D_FIELDS + (XML_3D_FIELDS if dims == "3" else ())
     arr = {f: _xml_array(el, path, f) for f in fields}
     n = arr["arclength"][0].size
     for f, (values, line) in arr.items():
@@ -232,25 +275,83 @@ def read_fastest_lap_xml(path, *, name: str | None = None) -> Track:
     if bad.size:
         raise _error(path, "arclength", f"not increasing at point {bad[0] + 1}", line)
     x, y = arr["centerline/x"][0], -arr["centerline/y"][0]
+    left = _physical_left(path, arr, x, y)
+    lines = np.full(n, arr["centerline/x"][1])
+    is_3d = dims == "3" and any(np.any(arr[f][0] != 0.0)
+                                for f in ("centerline/z", "pitch", "roll"))
+    source = (f"fastest-lap XML {path.name} (MIT, (c) 2021 Juan Manzanero); {left['note']}; "
+              f"file track_length {_file_length(arr, is_3d):.3f} m")
+    road = _xml_road(path, arr, left) if is_3d else {}
+    return from_centreline(x, y, left["nl"], left["nr"], closed=kind == "closed",
+                           name=name or path.stem, source=source, where=str(path),
+                           lines=lines, fields=left["fields"], **road)
+
+
+def _file_length(arr, is_3d: bool) -> float:
+    """The file's arclength at its last point plus the chord back to the first (m)."""
+    cols = ("x", "y", "z") if is_3d else ("x", "y")
+    ends = [arr[f"centerline/{c}"][0][[0, -1]] for c in cols]
+    return float(arr["arclength"][0][-1] + np.sqrt(sum((e[1] - e[0]) ** 2 for e in ends)))
+
+
+def _physical_left(path, arr, x, y) -> dict:
+    """Which tagged border is on the physical left (y flipped to north): the widths and
+    the borders' z in physical order, the field names and a provenance note."""
     lx, ly = arr["left_boundary/x"][0], -arr["left_boundary/y"][0]
     rx, ry = arr["right_boundary/x"][0], -arr["right_boundary/y"][0]
-    nl, nr = arr["nl"][0], arr["nr"][0]
-    fields = ("centerline", "curvature", "nl", "nr")
     f_left, f_right = _left_fraction(x, y, lx, ly), _left_fraction(x, y, rx, ry)
+    tags = ["left", "right"]
     if f_left > 0.9 and f_right < 0.1:
         note = "left_boundary verified on the physical left (y flipped to north)"
     elif f_left < 0.1 and f_right > 0.9:
-        nl, nr = nr, nl
-        fields = ("centerline", "curvature", "nr", "nl")
+        tags = ["right", "left"]
         note = "tags left/right swapped to match the physical sides (y flipped to north)"
     else:
         raise _error(path, "left_boundary", "cannot tell which border is on the left",
                      arr["left_boundary/x"][1])
-    lines = np.full(n, arr["centerline/x"][1])
-    source = (f"fastest-lap XML {path.name} (MIT, (c) 2021 Juan Manzanero); {note}; "
-              f"file track_length {s[-1] + np.hypot(x[-1] - x[0], y[-1] - y[0]):.3f} m")
-    return from_centreline(x, y, nl, nr, closed=kind == "closed", name=name or path.stem,
-                           source=source, where=str(path), lines=lines, fields=fields)
+    nl, nr = (arr["n" + t[0]][0] for t in tags)
+    out = {"nl": nl, "nr": nr, "note": note, "fields": ("centerline", "curvature",
+                                                        "n" + tags[0][0], "n" + tags[1][0])}
+    if "left_boundary/z" in arr:
+        out["z_borders"] = tuple(arr[f"{t}_boundary/z"] for t in tags)
+    return out
+
+
+def _xml_road(path, arr, left) -> dict:
+    """Elevation (m, up) and bank of a 3D file, after its consistency checks: from_centreline
+    keywords. File frame x east, y south, z down: slope = pitch, bank = roll."""
+    s = arr["arclength"][0]
+    z = -arr["centerline/z"][0]
+    pitch, roll = arr["pitch"][0], arr["roll"][0]
+    where = str(path)
+    try:
+        validate_road(s, pitch, roll, arr["pitch_dot"][0], arr["roll_dot"][0], where=where,
+                      fields=("pitch", "roll", "pitch_dot", "roll_dot"))
+    except TrackError as exc:  # add the element's line
+        field = str(exc).split("'")[1]
+        raise _error(path, field, str(exc).split(": ", 2)[-1], arr[field][1]) from None
+    z_int = z[0] + np.concatenate(([0.0], np.cumsum(0.5 * np.diff(s) * (
+        np.sin(pitch[1:]) + np.sin(pitch[:-1])))))
+    miss = np.abs(z - z_int)
+    if miss.max() > ELEVATION_TOL_M:
+        i = int(np.argmax(miss))
+        raise _error(path, "centerline/z", f"elevation -z differs from the integrated sine "
+                     f"of pitch by {miss[i]:.3f} m at s = {s[i]:.3f} m (tolerance "
+                     f"{ELEVATION_TOL_M:g} m)", arr["centerline/z"][1])
+    _check_borders(path, arr, left, z, pitch, roll)
+    return {"z": z, "bank": (s, roll, arr["roll_dot"][0])}
+
+
+def _check_borders(path, arr, left, z, pitch, roll) -> None:
+    """Raise unless the borders' height difference matches the bank: (z_left - z_right) /
+    (nl + nr) = cos(pitch) sin(roll), within sin(ANGLE_TOL_RAD)."""
+    zl, zr = (-b[0] for b in left["z_borders"])
+    rise = (zl - zr) / (left["nl"] + left["nr"]) - np.cos(pitch) * np.sin(roll)
+    i = int(np.argmax(np.abs(rise)))
+    if abs(rise[i]) > np.sin(ANGLE_TOL_RAD):
+        raise _error(path, "roll", f"disagrees with the borders' elevations at point {i}: "
+                     f"(z_left - z_right)/width differs from cos(pitch) sin(roll) by "
+                     f"{rise[i]:.2e} (tolerance sin({ANGLE_TOL_RAD:g} rad))", arr["roll"][1])
 
 
 def shipped_names() -> list[str]:
