@@ -174,12 +174,22 @@ class Drive:
                    uni(su.antiderivative()(tg)), uni(np.interp(tg, t, Bf)),
                    uni(np.interp(tg, t, Br)), uni(np.interp(tg, t, s)))
 
+    def __post_init__(self):
+        # the five signals of :meth:`sample` as one row of Python floats per grid point (one
+        # lookup and no numpy scalar per call: the Exudyn engine samples once a step)
+        rows = np.column_stack([sig.values for sig in (self.g_star, self.u, self.x_ref,
+                                                       self.Bf, self.Br)]).tolist()
+        object.__setattr__(self, "_rows", [tuple(r) for r in rows])
+
     def sample(self, t: float) -> DriveSample:
         """g*, u, x_ref, Bf, Br at time t (s), with one index lookup (all signals share one
-        grid)."""
+        grid); each value is the one of the signal's own :class:`Uniform` at t."""
         i, w = self.g_star.locate(t)
-        return DriveSample(*(sig.at(i, w) for sig in (self.g_star, self.u, self.x_ref,
-                                                        self.Bf, self.Br)))
+        if w == 0.0:
+            return DriveSample(*self._rows[i])
+        a, b, v = self._rows[i], self._rows[i + 1], 1.0 - w
+        return DriveSample(a[0] * v + b[0] * w, a[1] * v + b[1] * w, a[2] * v + b[2] * w,
+                           a[3] * v + b[3] * w, a[4] * v + b[4] * w)
 
 
 def rim_forces(bike: Motorcycle, man, du) -> tuple[np.ndarray, np.ndarray]:
@@ -302,7 +312,12 @@ class SpeedController:
         front share), with the rear's share held below ``rear_grip`` x mu_peak x the
         quasi-static rear load (:meth:`rear_load`); the front takes the rest.
         """
-        s = drive.sample(t)
+        return self.controls_at(drive.sample(t), distance, speed, geometry)
+
+    def controls_at(self, s: DriveSample, distance: float, speed: float,
+                    geometry=None) -> Controls:
+        """:meth:`controls` with the drive's signals already sampled (``s``, at the time the
+        controls are for)."""
         F = self._guarded(s, distance, speed, geometry)
         if F >= 0.0:
             return Controls(F * self.R_r / self.r_c, 0.0, 0.0)
@@ -356,6 +371,16 @@ class Inputs:
         if self.controller is None:
             return self.controls_const
         return self.controller.controls(self.drive, t, x2 - self.x2_0, u, geometry)
+
+    def step(self, t: float, x2: float, u: float, geometry=None) -> tuple[float, Controls]:
+        """(g*, controls) at time t (s), as :meth:`g_star` and :meth:`controls` give them,
+        with one lookup of the drive's signals (the Exudyn engine's per-step call)."""
+        if self.drive is None:
+            return self.g_const, self.controls_const
+        s = self.drive.sample(t)
+        if self.controller is None:
+            return s.g_star, self.controls_const
+        return s.g_star, self.controller.controls_at(s, x2 - self.x2_0, u, geometry)
 
 
 # ---------------------------------------------------------------- synthetic manoeuvres

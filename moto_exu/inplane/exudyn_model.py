@@ -59,6 +59,7 @@ from moto_exu.inplane.natural import (
     constraints,
     frame_offset,
     natural_coordinates,
+    natural_lists,
 )
 from moto_exu.inplane.result import Q_COLUMNS, InplaneResult, output_times
 from moto_exu.params import Motorcycle
@@ -283,19 +284,22 @@ class StepUpdater:
         """
         m = self.m
         h = self.dt if h is None else h
-        pos, vel = m.state()
-        q, qd = natural_coordinates(m.bike, pos, vel)
-        acc = np.asarray(m.mbs.systemData.GetODE2Coordinates_tt())
+        sd = m.mbs.systemData  # the state as lists of floats: numpy costs more than it saves
+        pos = (m.ref_pos + sd.GetODE2Coordinates()).tolist()
+        vel = sd.GetODE2Coordinates_t().tolist()
+        acc = sd.GetODE2Coordinates_tt().tolist()
+        q, qd = natural_lists(m.bike, pos, vel)
         a2 = self._pivot_acceleration(pos, vel, acc)
-        q_end = q + qd * h  # step-end configuration for the guard and the chain direction
-        c = self.inp.controls(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
-                              com_geometry(m.bike, q_end))
+        # step-end configuration for the guard and the chain direction
+        q_end = [q[i] + qd[i] * h for i in range(10)]
+        g_star, c = self.inp.step(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
+                                  com_geometry(m.bike, q_end))
         new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
         if record and new_step:
             self._record_until(t, pos, vel, q, qd)
         if new_step:
             self._start = (t, pos, vel)
-        self.m.inputs.set("g_star", self.inp.g_star(t + h))
+        m.inputs.set("g_star", g_star)
         self._step_inputs(q, qd, q_end, c, pos, vel, acc, h)
 
     def finish(self, t: float) -> None:
@@ -322,6 +326,7 @@ class StepUpdater:
     def _hermite(self, t_o: float, t1: float, p1, v1) -> tuple[np.ndarray, np.ndarray]:
         """Node coordinates and velocities at t_o between the step start and (t1, p1, v1)."""
         t0, p0, v0 = self._start
+        p0, v0, p1, v1 = (np.asarray(a, dtype=float) for a in (p0, v0, p1, v1))
         h = t1 - t0
         s = (t_o - t0) / h
         h00, h10, h01, h11 = (2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s,
@@ -347,7 +352,7 @@ class StepUpdater:
         bike, si, road = self.m.bike, self.m.inputs, self.inp.road
         si.set("Tc", float(c.Tc))
         if c.Tc > 0.0:
-            u = forces.chain_direction(bike, q_end.tolist())
+            u = forces.chain_direction(bike, q_end)
             si.set("chain_ux", float(u[0]))
             si.set("chain_uy", float(u[1]))
         si.set("MFf", float(c.MFf))
@@ -366,13 +371,13 @@ class StepUpdater:
     def record(self, t: float, q, qd) -> None:
         """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
         inp, bike = self.inp, self.m.bike
-        c = inp.controls(t, q[3], qd[3], com_geometry(bike, q))
-        ls = forces.applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road)
+        g_star, c = inp.step(t, q[3], qd[3], com_geometry(bike, q))
+        ls = forces.applied_loads(bike, q, qd, c, g_star, road=inp.road)
         kin = ls.kin
         self.states.append((np.array(q), np.array(qd)))
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
                           kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, ls.tau_f, ls.tau_r,
-                          qd[3], inp.u_ref(t), inp.g_star(t),
+                          qd[3], inp.u_ref(t), g_star,
                           float(np.max(np.abs(constraints(bike, q))))))
         xr = inp.drive.x_ref(t) if inp.drive else 0.0  # stored x relative to x_ref (result.py)
         self.qrows.append(tuple(float(v) - (xr if i in (0, 3, 7) else 0.0)

@@ -168,11 +168,17 @@ def body_coordinates(bike: Motorcycle, q, qd, arm_ref: float) -> tuple[np.ndarra
 def natural_coordinates(bike: Motorcycle, pos, vel) -> tuple[np.ndarray, np.ndarray]:
     """Natural coordinates and rates from body CoM coordinates (absolute, body order) and
     their rates; inverse of :func:`body_coordinates` on the constraint set."""
-    p, v = np.asarray(pos, dtype=float).tolist(), np.asarray(vel, dtype=float).tolist()
+    q, qd = natural_lists(bike, np.asarray(pos, dtype=float).tolist(),
+                          np.asarray(vel, dtype=float).tolist())
+    return np.array(q), np.array(qd)
+
+
+def natural_lists(bike: Motorcycle, p: list, v: list) -> tuple[list, list]:
+    """:func:`natural_coordinates` on lists of Python floats, returning lists (the Exudyn
+    engine's per-step path, without numpy's per-call cost)."""
     th2, w2 = p[5], v[5]
     c2, s2 = math.cos(th2), math.sin(th2)
     ox, oy = frame_offset(bike, c2, s2)
-    q = np.array([p[0], p[1], p[2], p[3] - ox, p[4] - oy, c2, s2, p[9], p[10], p[11]])
-    qd = np.array([v[0], v[1], v[2], v[3] + w2 * oy, v[4] - w2 * ox, -s2 * w2, c2 * w2,
-                   v[9], v[10], v[11]])
-    return q, qd
+    return ([p[0], p[1], p[2], p[3] - ox, p[4] - oy, c2, s2, p[9], p[10], p[11]],
+            [v[0], v[1], v[2], v[3] + w2 * oy, v[4] - w2 * ox, -s2 * w2, c2 * w2,
+             v[9], v[10], v[11]])
