@@ -1,5 +1,6 @@
 """Synthetic data shared by the viz and telemetry tests: a built strip and a manoeuvre on it
-(arbitrary but distinct signals, SAE signs; no IPOPT)."""
+(arbitrary but distinct signals, SAE signs; no IPOPT), and the same strip as a 3D road
+(an analytic hill and banking, ``RoadStrip``)."""
 
 import math
 
@@ -19,8 +20,42 @@ def strip_track():
                        ds=5.0)
 
 
+class RoadStrip:
+    """A 2D strip given a 3D road: one hill of ``rise`` m over the length (slope arcsin z')
+    and a bank of amplitude ``bank`` rad changing sign twice (> 0 right edge lower).
+
+    Answers ``is_3d`` and ``road(s)`` as a 3D Track does; everything else is the strip's
+    (plan position and heading unchanged: a drawing test case, not a consistent ribbon).
+    """
+
+    is_3d = True
+
+    def __init__(self, strip, rise: float = 20.0, bank: float = 0.15):
+        self.strip, self.rise, self.bank_amplitude = strip, float(rise), float(bank)
+
+    def __getattr__(self, name):
+        return getattr(self.strip, name)
+
+    def road(self, s) -> dict:
+        """slope, bank (rad), kappa_n, torsion (1/m, central differences), z (m) at s (m)."""
+        s = np.asarray(s, float)
+        slope, bank = self._angles(s)
+        h = 1e-3
+        (s0, b0), (s1, b1) = self._angles(s - h), self._angles(s + h)
+        z = 0.5 * self.rise * (1.0 - np.cos(2 * math.pi * s / self.strip.length))
+        return {"slope": slope, "bank": bank, "z": z,
+                "kappa_n": (s1 - s0) / (2 * h) * np.cos(bank), "torsion": (b1 - b0) / (2 * h)}
+
+    def _angles(self, s):
+        """Slope arcsin(dz/ds) and bank (rad) at s (m)."""
+        w = 2 * math.pi * s / self.strip.length
+        return (np.arcsin(self.rise * math.pi / self.strip.length * np.sin(w)),
+                self.bank_amplitude * np.sin(1.5 * w))
+
+
 def synthetic_manoeuvre(track, bike, n: int = N) -> ManoeuvreResult:
-    """A path weaving about the reference line with varying speed, roll, steering, forces."""
+    """A path weaving about the reference line with varying speed, roll, steering, forces;
+    on a 3D track (``is_3d``) its road columns from ``track.road``."""
     s = np.linspace(0.0, track.length, n)
     w = 2 * math.pi * s / track.length
     a = {k: np.zeros(n) for k in COLUMNS}
@@ -43,5 +78,8 @@ def synthetic_manoeuvre(track, bike, n: int = N) -> ManoeuvreResult:
     a["Nf"], a["Nr"] = 800.0 + 300.0 * np.sin(w), 900.0 - 300.0 * np.sin(w)
     a["kappa"] = track.curvature(s)
     a["w_left"], a["w_right"] = track.width_left(s), track.width_right(s)
+    if getattr(track, "is_3d", False):
+        road = track.road(s)
+        a.update({k: np.asarray(road[k], float) for k in ("slope", "bank", "kappa_n", "z")})
     meta = {"bike": bike.identity(), "track": {"name": track.name}, "status": "synthetic"}
     return ManoeuvreResult(a, meta)

@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow as pa
 import pytest
 from rerun.chunk import RrdReader
-from synthetic import N, strip_track, synthetic_manoeuvre
+from synthetic import N, RoadStrip, strip_track, synthetic_manoeuvre
 
 from moto_exu.inplane.forces import kinematics
 from moto_exu.inplane.result import InplaneResult
@@ -193,6 +193,165 @@ def test_blueprint_saved(rrd):
     assert bp.application_id == recording.application_id == vr.APP_ID
 
 
+# ---------------------------------------------------------------- 3D roads
+
+@pytest.fixture(scope="module")
+def track3d():
+    return RoadStrip(strip_track())
+
+
+@pytest.fixture(scope="module")
+def man3d(track3d, bike):
+    return synthetic_manoeuvre(track3d, bike)
+
+
+@pytest.fixture(scope="module")
+def rrd3d(man3d, track3d, tmp_path_factory):
+    return vr.record_manoeuvre(man3d, track3d, tmp_path_factory.mktemp("rec3d") / "man3d.rrd")
+
+
+@pytest.fixture(scope="module")
+def entities3d(rrd3d):
+    return read_entities(rrd3d)
+
+
+def static_strips(entities, entity: str) -> list[np.ndarray]:
+    """The strips (k, 3) of a static LineStrips3D entity."""
+    (batch,) = [b for names, b in entities["/" + entity] if not names]
+    return [np.array(st) for st in batch.column("LineStrips3D:strips").to_pylist()[0]]
+
+
+def track_samples(track) -> np.ndarray:
+    """The arc lengths (m) the recording samples the track at."""
+    L = track.length
+    return np.linspace(0.0, L, max(int(math.ceil(L / vr.TRACK_DS)), 2) + 1)
+
+
+def test_3d_border_elevations(entities3d, track3d):
+    """Left border z = z + w_left cos(slope) sin(bank), right z = z - w_right cos(slope)
+    sin(bank) (the track's road frame; 0.02 m lift)."""
+    s = track_samples(track3d)
+    r = track3d.road(s)
+    tilt = np.cos(r["slope"]) * np.sin(r["bank"])
+    left, right = static_strips(entities3d, "world/track/borders")
+    want = np.column_stack([r["z"] + track3d.width_left(s) * tilt,
+                            r["z"] - track3d.width_right(s) * tilt]) + 0.02
+    np.testing.assert_allclose(np.column_stack([left[:, 2], right[:, 2]]), want, atol=1e-4)
+
+
+def test_3d_bank_lowers_the_right_edge(entities3d, track3d):
+    """Where bank > 0 the right border is lower than the left one, and higher where < 0."""
+    bank = track3d.road(track_samples(track3d))["bank"]
+    left, right = static_strips(entities3d, "world/track/borders")
+    keep = np.abs(bank) > 0.01
+    assert np.all(np.sign(left[keep, 2] - right[keep, 2]) == np.sign(bank[keep]))
+
+
+def test_3d_centre_line_elevation(entities3d, track3d):
+    s = track_samples(track3d)
+    (centre,) = static_strips(entities3d, "world/track/centre_line")
+    np.testing.assert_allclose(centre[:, 2] - 0.01, track3d.road(s)["z"], atol=1e-4)
+
+
+def test_3d_surface_mesh_spans_the_borders(entities3d, track3d):
+    """The mesh's vertices alternate left and right border points (the borders less lift)."""
+    (batch,) = [b for names, b in entities3d["/world/track/surface"] if not names]
+    verts = np.array(batch.column("Mesh3D:vertex_positions").to_pylist()[0])
+    left, right = static_strips(entities3d, "world/track/borders")
+    np.testing.assert_allclose(np.stack([verts[0::2], verts[1::2]]),
+                               np.stack([left, right]) - [0, 0, 0.02], atol=1e-4)
+
+
+def test_3d_bike_translation_on_the_surface(entities3d, man3d):
+    """The bike's ground point: x, y of the result, z = z - n cos(slope) sin(bank)."""
+    pos = np.array(temporal(entities3d, vr.BIKE).column(
+        "Transform3D:translation").to_pylist()).reshape(N, 3)
+    z = man3d.z - man3d.n * np.cos(man3d.slope) * np.sin(man3d.bank)
+    np.testing.assert_allclose(pos, np.column_stack([man3d.x, man3d.y, z]), atol=1e-4)
+
+
+def _bike_axes(entities) -> np.ndarray:
+    """(N, 3, 3) the bike frame's forward, left, up axes in the world, from its quaternions."""
+    q = np.array(temporal(entities, vr.BIKE).column(
+        "Transform3D:quaternion").to_pylist()).reshape(N, 4)
+    return np.stack([vr.rotate(q, e) for e in np.eye(3)], axis=1)
+
+
+def test_3d_bike_up_is_the_road_normal(entities3d, man3d):
+    """The bike's up axis (roll is about its forward axis from here) is the road's normal
+    (-st cb cp + sb sp, -st cb sp - sb cp, ct cb) at the reference line's heading."""
+    psi, th, be = man3d.psi + man3d.alpha, man3d.slope, man3d.bank
+    normal = np.column_stack([-np.sin(th) * np.cos(be) * np.cos(psi) + np.sin(be) * np.sin(psi),
+                              -np.sin(th) * np.cos(be) * np.sin(psi) - np.sin(be) * np.cos(psi),
+                              np.cos(th) * np.cos(be)])
+    np.testing.assert_allclose(_bike_axes(entities3d)[:, 2], normal, atol=1e-6)
+
+
+def test_3d_bike_nose_up_uphill(entities3d, man3d):
+    """Forward axis rises by cos(alpha) sin(slope) - sin(alpha) cos(slope) sin(bank)."""
+    a, th, be = man3d.alpha, man3d.slope, man3d.bank
+    rise = np.cos(a) * np.sin(th) - np.sin(a) * np.cos(th) * np.sin(be)
+    np.testing.assert_allclose(_bike_axes(entities3d)[:, 0, 2], rise, atol=1e-6)
+
+
+def test_3d_bike_plan_heading_is_psi(entities3d, man3d):
+    """The forward axis' plan projection points along the result's heading psi."""
+    fwd = _bike_axes(entities3d)[:, 0]
+    err = np.angle(np.exp(1j * (np.arctan2(fwd[:, 1], fwd[:, 0]) - man3d.psi)))
+    assert np.max(np.abs(err)) < 2e-3  # alpha is in the road plane: its plan angle differs
+
+
+def test_3d_path_on_the_surface(entities3d, man3d):
+    (batch,) = [b for names, b in entities3d["/world/path"] if not names]
+    seg = np.array(batch.column("LineStrips3D:strips").to_pylist()[0])
+    z = man3d.z - man3d.n * np.cos(man3d.slope) * np.sin(man3d.bank) + 0.04
+    np.testing.assert_allclose(seg[:, 0, 2], z[:-1], atol=1e-4)
+
+
+def test_chase_frame_level_with_the_bike(entities3d, man3d):
+    """The chase camera's frame: the bike's translation, rotation psi about +z only."""
+    bike = temporal(entities3d, vr.BIKE).column("Transform3D:translation").to_pylist()
+    chase = temporal(entities3d, vr.CHASE)
+    got = np.array(chase.column("Transform3D:quaternion").to_pylist()).reshape(N, 4)
+    assert np.array_equal(chase.column("Transform3D:translation").to_pylist(), bike)
+    np.testing.assert_allclose(got, vr.quat_z(man3d.psi), atol=1e-7)
+
+
+def test_3d_elevation_series(entities3d, man3d):
+    got = col(temporal(entities3d, vr.ELEVATION[0]), "Scalars:scalars")
+    np.testing.assert_allclose(got, man3d.z, rtol=1e-12)
+
+
+def test_flat_recording_has_no_elevation_series(entities):
+    assert "/" + vr.ELEVATION[0] not in entities
+
+
+def test_flat_track_drawn_at_zero(entities):
+    """A 2D track: borders at the 0.02 m lift, the bike's translation at z = 0."""
+    zs = [st[:, 2] for st in static_strips(entities, "world/track/borders")]
+    pos = np.array(temporal(entities, vr.BIKE).column("Transform3D:translation").to_pylist())
+    assert np.all(np.concatenate(zs) == np.float32(0.02)) and np.all(pos[..., 2] == 0.0)
+
+
+def test_result_without_road_columns_is_flat(man):
+    old = type(man)({k: v for k, v in man.arrays.items() if k not in ("slope", "bank", "z",
+                                                                      "kappa_n")}, man.meta)
+    assert not vr.on_3d_road(old) and np.all(vr.ground_height(old) == 0.0)
+
+
+def test_road_axes_match_the_track():
+    """road_axes is the shipped 3D track's own road frame (``track.frame``)."""
+    from moto_exu.track import load_track, shipped_names
+
+    if "mugello_3d" not in shipped_names():
+        pytest.skip("mugello_3d not shipped yet")
+    t = load_track("mugello_3d")
+    s = np.linspace(0.0, t.length, 50)
+    r = t.road(s)
+    np.testing.assert_allclose(vr.road_axes(t.heading(s), r["slope"], r["bank"]), t.frame(s),
+                               atol=1e-12)
+
+
 # ---------------------------------------------------------------- in-plane recording
 
 def test_inplane_entities_and_frames(entities, inplane):
@@ -259,6 +418,28 @@ def test_manoeuvre_figures(man, track, tmp_path):
         assert ax.get_xlabel() == "Curvilinear abscissa [m]" and ax.get_xlim() == (0.0, 900.0)
     fig5 = f["fig5_longitudinal_forces"].axes[0]
     assert fig5.lines[0].get_linestyle() == "--" and fig5.lines[1].get_linestyle() == "-"
+
+
+def test_fig3_elevation_panel_on_3d_road(man3d):
+    """On a 3D road Fig. 3 has a second panel: elevation z [m] against arc length."""
+    fig = vf.fig3_speed(man3d)
+    got = fig.axes[1].lines[0].get_xydata()
+    vf.plt.close(fig)
+    np.testing.assert_array_equal(got, np.column_stack([man3d.s, man3d.z]))
+
+
+def test_fig3_speed_stays_on_axes_0_on_3d_road(man3d):
+    fig = vf.fig3_speed(man3d)
+    got = _xy(fig, 0)
+    vf.plt.close(fig)
+    np.testing.assert_array_equal(got, np.column_stack([man3d.s, man3d.u]))
+
+
+def test_fig3_flat_has_one_panel(man):
+    fig = vf.fig3_speed(man)
+    n = len(fig.axes)
+    vf.plt.close(fig)
+    assert n == 1
 
 
 def test_gg_manoeuvre_points(man):
@@ -434,3 +615,46 @@ def test_viewer_inplane_recording_in_its_own_layout(viewer_run):
     """Opened after a manoeuvre recording, an in-plane-only one shows its own views."""
     assert viewer_run["inplane_names"] == {"In-plane (variants overlaid)",
                                            *(v[1] for v in vr.INPLANE_SERIES.values())}
+
+
+@pytest.fixture(scope="module")
+def viewer_run_3d(rrd3d, tmp_path_factory):
+    """The 3D-road recording in the headless viewer: chase camera shots at VIEW_TIMES, the
+    views' reports and names (skipped as ``viewer_run``)."""
+    import os
+
+    from moto_exu.viz import viewer
+
+    reason = viewer.viewer_available()
+    if reason and not os.environ.get("MOTO_EXU_REQUIRE_VIEWER"):
+        pytest.skip(reason)
+    assert reason is None, reason
+    from matplotlib.image import imread
+
+    out = tmp_path_factory.mktemp("viewer3d")
+    with viewer.headless_viewer(port=9878) as client:
+        state = viewer.open_recording(client, rrd3d)
+        chase = next(v.view_id for v in state.views if v.name == "Chase camera")
+        shots = [imread(viewer.screenshot_at(client, t, out / f"chase_{t}.png", chase))
+                 for t in VIEW_TIMES]
+        reports = viewer.view_reports(client)
+    return {"shots": shots, "reports": reports}
+
+
+@pytest.mark.slow
+def test_viewer_3d_road_no_view_errors(viewer_run_3d):
+    errors = {k: [r.summary for r in v if r.severity == "error"]
+              for k, v in viewer_run_3d["reports"].items()}
+    assert not {k: v for k, v in errors.items() if v}
+
+
+@pytest.mark.slow
+def test_viewer_3d_road_bike_in_middle_third(viewer_run_3d):
+    """The chase camera frames the bike on the hill and the banking."""
+    cols = [_frame_pixels(s).mean() / s.shape[1] for s in viewer_run_3d["shots"]]
+    assert all(1 / 3 < c < 2 / 3 for c in cols), cols
+
+
+@pytest.mark.slow
+def test_viewer_3d_road_elevation_view(viewer_run_3d):
+    assert vr.ELEVATION_PANEL[1] in viewer_run_3d["reports"]

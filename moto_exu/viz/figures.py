@@ -19,7 +19,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from moto_exu.viz.gg import SPEEDS, envelopes, gross_from_meta  # noqa: E402
-from moto_exu.viz.recording import POINT_SPACING, point_label  # noqa: E402
+from moto_exu.viz.recording import (  # noqa: E402
+    POINT_SPACING,
+    on_3d_road,
+    point_label,
+    road_of,
+)
 
 PAPER_XMAX = 900.0  # m, the paper's Figs. 3-9 span 0 to 900 m
 FORMATS = ("png", "svg")
@@ -103,11 +108,32 @@ def fig2_path(result, track=None):
 
 
 def fig3_speed(result):
-    """Fig. 3: speed u [m/s] over arc length (line 0)."""
-    fig, ax = _new()
+    """Fig. 3: speed u [m/s] over arc length (axes 0, line 0); on a 3D road (any non-zero
+    slope, bank or z) a second panel below (axes 1, line 0): the centre line's elevation
+    z [m] over the same arc length. Flat results: the speed panel alone."""
+    if not on_3d_road(result):
+        fig, ax = _new()
+    else:
+        fig, (ax, low) = plt.subplots(2, 1, figsize=(7.0, 5.2), sharex=True,
+                                      height_ratios=(3, 2), layout="constrained")
     ax.plot(result.s, result.u, "k-", label="simulation")
     _abscissa_axes(ax, result.s[-1], "Velocity [m/s]", "Fig. 3 - velocity")
+    if on_3d_road(result):
+        ax.set_xlabel("")
+        _elevation_panel(low, result)
     return fig
+
+
+def _elevation_panel(ax, result) -> None:
+    """The road's centre-line elevation z [m] against arc length (line 0), shaded below."""
+    z = road_of(result)["z"]
+    ax.plot(result.s, z, color="tab:brown", lw=1.2, label="elevation")
+    ax.fill_between(result.s, z, float(z.min()), color="tab:brown", alpha=0.15, lw=0)
+    ax.set_ylabel("Elevation z [m]")
+    ax.set_xlabel("Curvilinear abscissa [m]")
+    ax.set_title(f"road elevation of the centre line ({z.max() - z.min():.1f} m range)",
+                 fontsize=9)
+    ax.grid(True, alpha=0.3)
 
 
 def fig4_roll(result):

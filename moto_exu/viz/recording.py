@@ -16,6 +16,12 @@ Rerun timelines are integer or time-like; played back, it advances 1 m per frame
 
 2D views (plan, g-g, in-plane) point y down, so their coordinates are logged as (x, -y);
 ``plane_to_world`` undoes it.
+
+Three-dimensional roads: the track's road frame ``Rz(psi) Ry(-slope) Rx(bank)`` (tangent,
+left, normal; slope > 0 uphill, bank > 0 with the right edge lower) places the borders and
+the surface at their elevations, and the motorcycle's yaw frame is the road frame turned by
+-alpha about the road normal (its roll phi is measured from the normal). A 2D track, or a
+result without road columns, has slope = bank = z = 0: the flat drawing.
 """
 
 from __future__ import annotations
@@ -45,11 +51,12 @@ SPEED_CMAP = "viridis"
 TRACK_DS = 2.0  # m between track samples of borders and surface
 HEAD_ABOVE_AXLE = 0.75  # m up the fork axis from the fully extended axle position (in-plane)
 CIRCLE_N = bike3d.CIRCLE_N
-CHASE_EYE = (-5.5, 0.0, 2.2)  # m, the chase camera in the bike's yaw frame (behind, above)
+CHASE_EYE = (-5.5, 0.0, 2.2)  # m, the chase camera in its frame (behind, above)
 CHASE_TARGET = (1.5, 0.0, 0.6)  # m, where it looks (ahead of the CoM)
 
 # entity paths (tests and the blueprint use these names)
-BIKE = "world/bike"  # yaw frame: translation (x, y, 0) and heading
+BIKE = "world/bike"  # yaw frame: translation (x, y, ground z), heading, road slope and bank
+CHASE = "world/chase"  # the chase camera's frame: the bike's translation, heading psi about +z
 BODY = f"{BIKE}/body"  # roll frame
 STEER = f"{BODY}/steer"  # front assembly, turned about the steering axis
 FORCES = f"{BIKE}/tyre_forces"
@@ -82,6 +89,9 @@ INPLANE_SERIES = {  # plot name -> (column, label, scale)
     "Nf": ("Nf", "front load [N]", 1.0),
     "Nr": ("Nr", "rear load [N]", 1.0),
 }
+ROAD_KEYS = ("slope", "bank", "z")  # the road columns the views draw
+ELEVATION = (f"{PLOTS}/elevation/z", "z", "centre-line elevation z [m]", (140, 86, 75))
+ELEVATION_PANEL = ("elevation", "Road elevation z [m]")
 VARIANT_COLOURS = ((235, 235, 235), (90, 170, 255), (255, 150, 40), (80, 220, 90),
                    (210, 120, 255), (255, 90, 90))
 
@@ -142,6 +152,74 @@ def rotate(q, v) -> np.ndarray:
     return v + w * t + np.cross(u, t)
 
 
+def quat_y(angle) -> np.ndarray:
+    """Quaternions (x, y, z, w) of rotations by ``angle`` (rad, array) about +y."""
+    a = np.asarray(angle, float) / 2.0
+    z = np.zeros_like(a)
+    return np.column_stack([z, np.sin(a), z, np.cos(a)])
+
+
+def quat_mul(p, q) -> np.ndarray:
+    """Hamilton products p q of quaternions (n, 4) in (x, y, z, w) order (q applied first)."""
+    p, q = np.atleast_2d(p), np.atleast_2d(q)
+    pv, pw, qv, qw = p[:, :3], p[:, 3:], q[:, :3], q[:, 3:]
+    return np.column_stack([pw * qv + qw * pv + np.cross(pv, qv),
+                            pw * qw - np.sum(pv * qv, axis=1, keepdims=True)])
+
+
+# ---------------------------------------------------------------- the road (2D or 3D)
+
+def road_of(result) -> dict[str, np.ndarray]:
+    """The result's road: slope, bank (rad) and centre-line elevation z (m); zeros for a
+    column it does not have (a result written before 3D roads)."""
+    a = result.arrays
+    return {k: np.asarray(a.get(k, np.zeros_like(a["s"])), float) for k in ROAD_KEYS}
+
+
+def on_3d_road(result) -> bool:
+    """True when the result's road has a non-zero slope, bank or elevation somewhere."""
+    return any(np.any(v != 0.0) for v in road_of(result).values())
+
+
+def track_road(track, s) -> dict[str, np.ndarray]:
+    """slope, bank (rad) and z (m) of ``track`` at arc lengths s (m): ``track.road`` on a 3D
+    track, zeros on a 2D one."""
+    s = np.asarray(s, float)
+    if not getattr(track, "is_3d", False):
+        return {k: np.zeros_like(s) for k in ROAD_KEYS}
+    road = track.road(s)
+    return {k: np.asarray(road[k], float) for k in ROAD_KEYS}
+
+
+def road_axes(psi, slope, bank) -> np.ndarray:
+    """(n, 3, 3) road frames in the world (ISO): columns tangent, left, normal, for plan
+    headings psi, slopes and banks (rad); the track's ``Rz(psi) Ry(-slope) Rx(bank)``."""
+    cp, sp = np.cos(psi), np.sin(psi)
+    ct, st = np.cos(slope), np.sin(slope)
+    cb, sb = np.cos(bank), np.sin(bank)
+    tangent = np.stack([ct * cp, ct * sp, st], axis=-1)
+    left = np.stack([-st * sb * cp - cb * sp, -st * sb * sp + cb * cp, ct * sb], axis=-1)
+    normal = np.stack([-st * cb * cp + sb * sp, -st * cb * sp - sb * cp, ct * cb], axis=-1)
+    return np.stack([tangent, left, normal], axis=-1)
+
+
+def surface_points(track, s, n) -> np.ndarray:
+    """(k, 3) points (m) of the road surface at arc lengths s (m) and offsets n (m, > 0 to
+    the left, ISO) along the road's lateral axis; z = 0 on a 2D track."""
+    s = np.asarray(s, float)
+    road = track_road(track, s)
+    left = road_axes(track.heading(s), road["slope"], road["bank"])[:, :, 1]
+    centre = np.column_stack([*track.position(s), road["z"]])
+    return centre + np.asarray(n, float)[:, None] * left
+
+
+def ground_height(result) -> np.ndarray:
+    """Elevation (m) of the motorcycle's ground point: the centre line's z less
+    n cos(slope) sin(bank) (n > 0 right, SAE; bank > 0 lowers the right edge)."""
+    r = road_of(result)
+    return r["z"] - result.arrays["n"] * np.cos(r["slope"]) * np.sin(r["bank"])
+
+
 def speed_colours(u, vmin=None, vmax=None) -> np.ndarray:
     """RGBA uint8 colours of speeds u through the speed colour map."""
     from matplotlib import colormaps  # noqa: PLC0415
@@ -180,16 +258,17 @@ plane_to_world = flip  # its own inverse
 # ---------------------------------------------------------------- manoeuvre: 3D world
 
 def _log_track(rec: rr.RecordingStream, track) -> None:
+    """Surface (mesh), borders and centre line at the road's elevation; points every 100 m."""
     L = track.length
     s = np.linspace(0.0, L, max(int(math.ceil(L / TRACK_DS)), 2) + 1)
-    z = np.zeros_like(s)
-    left = np.column_stack([*track.border_points("left", s), z])
-    right = np.column_stack([*track.border_points("right", s), z])
-    xc, yc = track.position(s)
-    rec.log("world/track/borders", rr.LineStrips3D([left + [0, 0, 0.02], right + [0, 0, 0.02]],
+    left = surface_points(track, s, track.width_left(s))
+    right = surface_points(track, s, -track.width_right(s))
+    centre = surface_points(track, s, np.zeros_like(s))
+    lift = np.array([0.0, 0.0, 1.0])
+    rec.log("world/track/borders", rr.LineStrips3D([left + 0.02 * lift, right + 0.02 * lift],
                                                    colors=[(235, 235, 235)], radii=0.15),
             static=True)
-    rec.log("world/track/centre_line", rr.LineStrips3D([np.column_stack([xc, yc, z + 0.01])],
+    rec.log("world/track/centre_line", rr.LineStrips3D([centre + 0.01 * lift],
                                                        colors=[(150, 150, 150)], radii=0.05),
             static=True)
     verts = np.empty((2 * s.size, 3))
@@ -200,9 +279,8 @@ def _log_track(rec: rr.RecordingStream, track) -> None:
     rec.log("world/track/surface", rr.Mesh3D(vertex_positions=verts, triangle_indices=tri,
                                              albedo_factor=(95, 95, 100)), static=True)
     sp = np.arange(0.0, L + 1e-6, POINT_SPACING)
-    px, py = track.position(sp)
-    rec.log("world/track/points", rr.Points3D(np.column_stack([px, py, np.full_like(px, 1.5)]),
-                                              labels=[point_label(i) for i in range(sp.size)],
+    pts = surface_points(track, sp, np.zeros_like(sp)) + 1.5 * lift
+    rec.log("world/track/points", rr.Points3D(pts, labels=[point_label(i) for i in range(sp.size)],
                                               radii=0.5, colors=[(255, 200, 0)],
                                               show_labels=False), static=True)
 
@@ -236,10 +314,21 @@ def _log_bike_shapes(rec: rr.RecordingStream, geo: dict) -> None:
                                              colors=[bike3d.FORK]), static=True)
 
 
+def yaw_frame(result) -> np.ndarray:
+    """(n, 4) quaternions of the motorcycle's yaw frame: the road frame at the reference line
+    (plan heading psi + alpha, slope, bank) turned by -alpha (SAE alpha > 0 heading right)
+    about the road normal; on a flat road the rotation by psi about +z."""
+    a, r = result.arrays, road_of(result)
+    road = quat_mul(quat_mul(quat_z(a["psi"] + a["alpha"]), quat_y(-r["slope"])),
+                    quat_x(r["bank"]))
+    return quat_mul(road, quat_z(-a["alpha"]))
+
+
 def bike_columns(result, geo: dict) -> dict[str, np.ndarray]:
-    """Per-frame values of the 3D motorcycle: translations, yaw, roll and steering
-    quaternions, and the two tyre-force arrows (ground force S, F of each tyre, yaw frame,
-    m) with their origins at the contacts."""
+    """Per-frame values of the 3D motorcycle: translations (x, y and the ground point's
+    elevation, m), yaw frame (road-aligned), roll and steering quaternions, and the two
+    tyre-force arrows (ground force S, F of each tyre, yaw frame, m) with their origins at
+    the contacts."""
     a = result.arrays
     n = a["s"].size
     rc, fc = geo["rear_centre"], geo["front_centre"]
@@ -250,8 +339,8 @@ def bike_columns(result, geo: dict) -> dict[str, np.ndarray]:
     org[:, 0, 0], org[:, 1, 0] = fc[0], rc[0]
     org[:, :, 2] = 0.05
     steer = -np.asarray(a["steer"], float)
-    return {"translation": np.column_stack([a["x"], a["y"], np.zeros(n)]),
-            "yaw": quat_z(a["psi"]), "roll": quat_x(a["phi"]), "steer_angle": steer,
+    return {"translation": np.column_stack([a["x"], a["y"], ground_height(result)]),
+            "yaw": yaw_frame(result), "roll": quat_x(a["phi"]), "steer_angle": steer,
             "steer": quat_axis(geo["steer_axis"], steer), "arrows": vec, "arrow_origins": org}
 
 
@@ -263,6 +352,8 @@ def _log_bike(rec: rr.RecordingStream, result, idx) -> None:
     n = result.arrays["s"].size
     rec.send_columns(BIKE, indexes=idx, columns=rr.Transform3D.columns(
         translation=cols["translation"], quaternion=cols["yaw"]))
+    rec.send_columns(CHASE, indexes=idx, columns=rr.Transform3D.columns(
+        translation=cols["translation"], quaternion=quat_z(result.arrays["psi"])))
     rec.send_columns(BODY, indexes=idx, columns=rr.Transform3D.columns(quaternion=cols["roll"]))
     rec.send_columns(STEER, indexes=idx, columns=rr.Transform3D.columns(
         translation=np.tile(geo["front_centre"], (n, 1)), quaternion=cols["steer"]))
@@ -355,6 +446,11 @@ def _log_series(rec: rr.RecordingStream, result, idx) -> None:
         rec.log(entity, rr.SeriesLines(colors=[colour], names=[label], widths=1.5),
                 static=True)
         rec.send_columns(entity, indexes=idx, columns=rr.Scalars.columns(scalars=values))
+    if on_3d_road(result):
+        entity, column, label, colour = ELEVATION
+        rec.log(entity, rr.SeriesLines(colors=[colour], names=[label], widths=1.5),
+                static=True)
+        rec.send_columns(entity, indexes=idx, columns=rr.Scalars.columns(scalars=a[column]))
 
 
 def log_manoeuvre(rec: rr.RecordingStream, result, track) -> None:
@@ -362,7 +458,7 @@ def log_manoeuvre(rec: rr.RecordingStream, result, track) -> None:
     a = result.arrays
     idx = timelines(a["t"], a["s"])
     _log_track(rec, track)
-    path = np.column_stack([a["x"], a["y"], np.full(a["s"].size, 0.04)])
+    path = np.column_stack([a["x"], a["y"], ground_height(result) + 0.04])
     rec.log("world/path", rr.LineStrips3D(np.stack([path[:-1], path[1:]], axis=1),
                                           colors=speed_colours(0.5 * (a["u"][:-1] + a["u"][1:])),
                                           radii=0.12), static=True)
@@ -419,7 +515,18 @@ def info_text(result, track) -> str:
         "the path), the manoeuvre's points, magenta = now",
         "- **Adherence use**: sqrt(S^2 + F^2) / (fa N) of each tyre, 1 = on the ellipse",
         f"- solver: {m.get('status', 'n/a')}; timelines `time` (s) and `distance_m` (m)",
+        *road_text(result),
     ])
+
+
+def road_text(result) -> list[str]:
+    """The Info panel's line on a 3D road (elevation, slope and bank ranges); none if flat."""
+    if not on_3d_road(result):
+        return []
+    r = road_of(result)
+    return [f"- **Road (3D)**: elevation {r['z'].min():.1f} to {r['z'].max():.1f} m, slope "
+            f"{r['slope'].min():+.3f} to {r['slope'].max():+.3f} rad (> 0 uphill), bank "
+            f"{r['bank'].min():+.3f} to {r['bank'].max():+.3f} rad (> 0 right edge lower)"]
 
 
 # ---------------------------------------------------------------- in-plane
@@ -545,17 +652,19 @@ def _series_views(prefix: str, panels, legend: bool) -> list[rrb.TimeSeriesView]
 
 
 def chase_view() -> rrb.Spatial3DView:
-    """3D view in the motorcycle's yaw frame: the eye stays behind and above the bike."""
+    """3D view in the chase frame (CHASE): the eye stays behind and above the bike, its
+    horizon level (the road's slope and bank show); on a flat road the bike's yaw frame."""
     return rrb.Spatial3DView(
-        origin=BIKE, name="Chase camera", contents=["+ /world/**"],
+        origin=CHASE, name="Chase camera", contents=["+ /world/**"],
         eye_controls=rrb.EyeControls3D(position=CHASE_EYE, look_target=CHASE_TARGET,
                                        eye_up=(0.0, 0.0, 1.0)))
 
 
-def manoeuvre_blueprint(track=None, variants=(), telemetry: bool = False) -> rrb.Blueprint:
+def manoeuvre_blueprint(track=None, variants=(), telemetry: bool = False,
+                        road: bool = False) -> rrb.Blueprint:
     """Default layout: chase camera and plan view side by side above the g-g view, the
-    time series and the info; with a telemetry log its time difference panel; with in-plane
-    variants a second tab."""
+    time series and the info; on a 3D road (``road``) the elevation panel; with a telemetry
+    log its time difference panel; with in-plane variants a second tab."""
     xr, yr = _plan_bounds(track) if track is not None else ([-500, 500], [-500, 500])
     plan = rrb.Spatial2DView(origin=PLAN, name="Plan view",
                              visual_bounds=rrb.VisualBounds2D(x_range=xr, y_range=yr))
@@ -563,7 +672,8 @@ def manoeuvre_blueprint(track=None, variants=(), telemetry: bool = False) -> rrb
                            visual_bounds=rrb.VisualBounds2D(x_range=[-1.6, 1.6],
                                                             y_range=[-1.3, 1.7]))
     legends = {"longitudinal_force", "lateral_force", "load", "adherence"}
-    shown = PANELS + ((TIME_DELTA_PANEL,) if telemetry else ())
+    shown = (PANELS + ((ELEVATION_PANEL,) if road else ())
+             + ((TIME_DELTA_PANEL,) if telemetry else ()))
     series = [_series_views(PLOTS, [p], p[0] in legends or telemetry)[0] for p in shown]
     left = rrb.Vertical(rrb.Horizontal(chase_view(), plan, column_shares=[3, 2]),
                         rrb.Horizontal(gg, rrb.TextDocumentView(origin="info", name="Info"),
@@ -605,7 +715,8 @@ def record_manoeuvre(result, track, path, inplane=None, *, telemetry=None,
         inplane = {inplane.meta.get("variant", "reference"): inplane}
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
     rec.save(out, default_blueprint=manoeuvre_blueprint(track, tuple(inplane or ()),
-                                                        telemetry is not None))
+                                                        telemetry is not None,
+                                                        on_3d_road(result)))
     log_manoeuvre(rec, result, track)
     if telemetry is not None:
         log_telemetry(rec, result, telemetry)
