@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.resources
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -165,6 +168,33 @@ def test_vertical_crest_from_angles_lies_on_its_circle():
     np.testing.assert_allclose(np.hypot(x - cx, z - cz), RV_M, rtol=1e-10)
 
 
+def test_with_road_keep_yaw_banked_circle_closed_forms():
+    from moto_exu.canonical import circle
+
+    t = circle(R_M).with_road(bank=-BANK_RAD, keep="yaw")
+    s = grid(t)
+    got = np.concatenate([t.curvature(s), t.road(s)["kappa_n"]])
+    want = np.concatenate([np.full_like(s, np.cos(BANK_RAD) / R_M),
+                           np.full_like(s, np.sin(BANK_RAD) / R_M)])
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+
+
+def test_with_road_keep_yaw_keeps_the_plan_under_constant_bank():
+    from moto_exu.canonical import chicane
+
+    flat = chicane()
+    t = flat.with_road(bank=0.1, keep="yaw")
+    s = grid(t)
+    np.testing.assert_allclose(np.concatenate(t.position(s)),
+                               np.concatenate(flat.position(s)), rtol=0.0, atol=1e-9)
+
+
+def test_given_rate_disagreeing_with_angle_raises():
+    s = np.linspace(0.0, 50.0, 6)
+    with pytest.raises(TrackError, match="'slope_rate'.*derivative of 'slope'"):
+        Track(s, 0 * s, 5 + 0 * s, 5 + 0 * s, slope=0.1 + 0 * s, slope_rate=0.01 + 0 * s)
+
+
 # --- flat 3D = 2D -------------------------------------------------------------------------
 
 def test_flat_3d_track_equals_2d_track():
@@ -224,6 +254,27 @@ def test_mugello_3d_plan_matches_the_2d_file(lap3d):
 
     x, y = lap3d.position(grid(lap3d, 5001))
     assert distance_to_curve(load_track("mugello"), x, y).max() < 1.0
+
+
+def test_mugello_3d_surface_reaches_the_files_borders(lap3d):
+    # the file's 3D border points = surface_point(s, +nl) and (s, -nr): widths along the
+    # road's lateral axis, bank sign; 0.02 m = the centreline's reconstruction error + 5 mm
+    from moto_exu.track.formats import _parse_xml, _xml_array
+    from moto_exu.track.geometry import project
+
+    path = Path(importlib.resources.files("moto_exu.tracks_data") / "mugello_3d.xml")
+    el = _parse_xml(path)
+
+    def arr(field):
+        return _xml_array(el, path, field)[0]
+
+    s, _ = project(lap3d, arr("centerline/x"), -arr("centerline/y"))
+    err = []
+    for side, n in (("left", arr("nl")), ("right", -arr("nr"))):
+        want = np.column_stack([arr(f"{side}_boundary/x"), -arr(f"{side}_boundary/y"),
+                                -arr(f"{side}_boundary/z")])
+        err.append(np.linalg.norm(np.column_stack(lap3d.surface_point(s, n)) - want, axis=1))
+    assert np.max(err) < 0.02
 
 
 def test_segment_keeps_the_elevation(lap3d):
@@ -364,6 +415,13 @@ def test_native_3d_slope_not_physical(tmp_path):
 def test_native_3d_rate_disagrees_with_slope(tmp_path):
     expect(native_3d(tmp_path, rate="0.01"), "'slope_rate_radpm'", "line 9",
            "derivative of 'slope_rad'")
+
+
+def test_native_3d_closed_must_repeat_first_angles(tmp_path):
+    rows = [f"{10.0 * i},0.0,5,5,0.05,{0.01 if i < 5 else 0.02},0.0,0.0" for i in range(6)]
+    text = NATIVE_3D.format(columns="slope_rad,bank_rad,slope_rate_radpm,bank_rate_radpm",
+                            rows="\n".join(rows)).replace("closed: false", "closed: true")
+    expect(write(tmp_path, "c.track", text), "line 13", "repeat")
 
 
 def test_native_3d_nan_bank(tmp_path):

@@ -379,6 +379,32 @@ class Track:
         return {"slope": r["slope"], "bank": r["bank"], "slope_rate": r["slope_rate"],
                 "bank_rate": r["bank_rate"]}
 
+    def with_road(self, slope=0.0, bank=0.0, slope_rate=None, bank_rate=None, z0=0.0,
+                  keep: str = "geodesic") -> Track:
+        """This track's nodes as a 3D ribbon: slope and bank (rad; a number or one value per
+        node), rates (rad/m; spline derivatives if None), start elevation z0 (m).
+
+        keep="geodesic": the curvature nodes stay the geodesic curvature kappa_g;
+        keep="yaw": they are read as the yaw rate psi' (rad/m) and converted at the nodes,
+        kappa_g = psi' cos(theta) cos(beta) + theta' sin(beta), so the heading over s is kept
+        (exactly for constant angles: a banked flat circle keeps its horizontal radius;
+        between nodes of varying angles to the interpolation's order).
+        """
+        if keep not in ("geodesic", "yaw"):
+            raise ValueError(f"keep must be 'geodesic' or 'yaw', got {keep!r}")
+        s = self.s_nodes
+        th, be = (np.broadcast_to(np.asarray(a, float), s.shape).copy() for a in (slope, bank))
+        road = {"slope": th, "bank": be, "slope_rate": slope_rate, "bank_rate": bank_rate}
+        probe = Track(s, self.kappa_nodes, self.width_left_nodes, self.width_right_nodes,
+                      closed=self.closed, **road)  # validates, fills the rates
+        kappa = self.kappa_nodes
+        if keep == "yaw":
+            kappa = ribbon.geodesic_curvature(kappa, th, probe.slope_rate_nodes, be)
+        road.update(slope_rate=probe.slope_rate_nodes, bank_rate=probe.bank_rate_nodes)
+        return self._with(s, kappa, self.width_left_nodes, self.width_right_nodes, z0=z0,
+                          source=self.source + f"\nwith a road (slope, bank; keep {keep})",
+                          **road)
+
     def _with(self, s, kappa, wl, wr, **changes) -> Track:
         """A Track like this one with new nodes; pass road_nodes(...) for a 3D track."""
         kw = dict(x0=self.x0, y0=self.y0, psi0=self.psi0, z0=self.z0, closed=self.closed,
@@ -545,9 +571,10 @@ def from_centreline(x, y, wl, wr, *, closed: bool, name: str, source: str = "",
     correction so they close exactly. The provenance records the reconstruction error
     (largest distance of an input point from the integrated centreline).
 
-    With elevations ``z`` (m) and ``bank`` = (the points' own arc length (m), bank (rad),
-    bank rate (rad/m)) the spline is 3D: slope from its tangent, geodesic curvature on the
-    surface, bank by cubic Hermite in the points' arc length; the error is then 3D.
+    With elevations ``z`` (m) and optionally ``bank`` = (the points' own arc length (m),
+    bank (rad), bank rate (rad/m); zero if omitted) the spline is 3D: slope from its
+    tangent, geodesic curvature on the surface, bank by cubic Hermite in the points' arc
+    length; the error is then 3D.
     """
     where = where or name
     cols = [np.asarray(a, float) for a in ((x, y) if z is None else (x, y, z))]
@@ -623,9 +650,12 @@ def _ribbon_nodes(d1, d2, beta, beta_rate):
 
 def _bank_at_nodes(bank, us, u, closed: bool, s):
     """Bank and bank rate (rad, rad/m) at the nodes (spline parameter us, arc length s, m)
-    from the points' (arc length s_p (m), bank (rad), bank rate (rad/m)) by cubic Hermite."""
+    from the points' (arc length s_p (m), bank (rad), bank rate (rad/m)) by cubic Hermite;
+    zero if ``bank`` is None."""
     from scipy.interpolate import CubicHermiteSpline
 
+    if bank is None:
+        return np.zeros_like(s), np.zeros_like(s)
     sp, b, rate = (np.asarray(a, float) for a in bank)
     if closed:  # the lap's closing segment, as long as its chord
         sp = np.append(sp, sp[-1] + u[-1] - u[-2])
