@@ -144,6 +144,14 @@ def test_frame_rates_are_torsion_kappa_n_kappa_g():
     np.testing.assert_allclose(got, want, atol=1e-8)
 
 
+def test_gravity_in_road_axes():
+    # R^T (0, 0, -g) = (-g sin(theta), -g cos(theta) sin(beta), -g cos(theta) cos(beta))
+    g, psi, th, be = 9.81, 0.7, 0.1, 0.2
+    want = -g * np.array([np.sin(th), np.cos(th) * np.sin(be), np.cos(th) * np.cos(be)])
+    np.testing.assert_allclose(ribbon.frame(psi, th, be).T @ [0.0, 0.0, -g], want,
+                               rtol=1e-14)
+
+
 def test_tangent_is_the_derivative_of_the_position():
     t, s, h = general_ribbon(), np.linspace(20.0, 380.0, 37), 1e-4
     d = (np.array(t.position_3d(s + h)) - np.array(t.position_3d(s - h))) / (2 * h)
@@ -159,10 +167,11 @@ def test_banked_circle_from_angles_has_horizontal_radius():
 
 
 def test_vertical_crest_from_angles_lies_on_its_circle():
-    s = np.linspace(0.0, 2 * THETA0_RAD * RV_M, 61)
-    w = np.full_like(s, 5.0)
-    t = Track(s, np.zeros_like(s), w, w, slope=THETA0_RAD - s / RV_M,
-              slope_rate=np.full_like(s, -1.0 / RV_M))
+    from moto_exu.track import Straight, build_strip
+
+    flat = build_strip([Straight(2 * THETA0_RAD * RV_M)], width_left=5.0, width_right=5.0,
+                       ds=10.0)
+    t = flat.with_road(slope=THETA0_RAD - flat.s_nodes / RV_M, slope_rate=-1.0 / RV_M)
     x, _, z = t.position_3d(grid(t))
     cx, cz = RV_M * np.sin(THETA0_RAD), -RV_M * np.cos(THETA0_RAD)  # centre below the crest
     np.testing.assert_allclose(np.hypot(x - cx, z - cz), RV_M, rtol=1e-10)
@@ -398,6 +407,12 @@ def test_xml_missing_3d_field(tmp_path):
 
 def test_xml_bad_dimensions(tmp_path):
     expect(bad_xml(tmp_path, 'dimensions="3"', 'dimensions="4"'), "'dimensions'", "line 1")
+
+
+def test_xml_error_names_the_elements_line(tmp_path):
+    text = slope_xml(n=11).replace("<pitch>0.08, ", "<pitch>1.6, ", 1)
+    line = text[:text.index("<pitch>")].count("\n") + 1
+    expect(write(tmp_path, "b.xml", text), "'pitch'", f"line {line}", ">= pi/2")
 
 
 def test_native_3d_missing_slope_column(tmp_path):

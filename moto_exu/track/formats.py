@@ -323,13 +323,9 @@ def _xml_road(path, arr, left) -> dict:
     s = arr["arclength"][0]
     z = -arr["centerline/z"][0]
     pitch, roll = arr["pitch"][0], arr["roll"][0]
-    where = str(path)
-    try:
-        validate_road(s, pitch, roll, arr["pitch_dot"][0], arr["roll_dot"][0], where=where,
-                      fields=("pitch", "roll", "pitch_dot", "roll_dot"))
-    except TrackError as exc:  # add the element's line
-        field = str(exc).split("'")[1]
-        raise _error(path, field, str(exc).split(": ", 2)[-1], arr[field][1]) from None
+    fields = ("pitch", "roll", "pitch_dot", "roll_dot")
+    validate_road(s, pitch, roll, arr["pitch_dot"][0], arr["roll_dot"][0], where=str(path),
+                  fields=fields, lines={f: arr[f][1] for f in fields})
     z_int = z[0] + np.concatenate(([0.0], np.cumsum(0.5 * np.diff(s) * (
         np.sin(pitch[1:]) + np.sin(pitch[:-1])))))
     miss = np.abs(z - z_int)

@@ -109,10 +109,10 @@ def validate_nodes(s, kappa, wl, wr, where: str = "<track>", lines=None,
 def validate_road(s, slope, bank, slope_rate=None, bank_rate=None, where: str = "<track>",
                   lines=None, fields=ROAD_FIELDS) -> None:
     """Raise TrackError for NaN, wrong length, |slope| or |bank| >= pi/2 (rad), and rates
-    (rad/m) disagreeing with their angle by more than ANGLE_TOL_RAD over a segment."""
-    def line(i):
-        return None if lines is None else int(lines[i])
+    (rad/m) disagreeing with their angle by more than ANGLE_TOL_RAD over a segment.
 
+    ``lines``: the source line of each node, or a dict field -> line (one XML element each).
+    """
     arrays = (slope, bank, slope_rate, bank_rate)
     for field, arr in zip(fields, arrays, strict=True):
         if arr is None:
@@ -121,13 +121,15 @@ def validate_road(s, slope, bank, slope_rate=None, bank_rate=None, where: str = 
             raise TrackError(_where(where, field) + f"{arr.size} values for {s.size} nodes")
         bad = np.flatnonzero(~np.isfinite(arr))
         if bad.size:
-            raise TrackError(_where(where, field, line(bad[0])) + "value is NaN or infinite")
+            raise TrackError(_where(where, field, _line(lines, field, bad[0]))
+                             + "value is NaN or infinite")
     for field, arr in zip(fields[:2], arrays[:2], strict=True):
         bad = np.flatnonzero(np.abs(arr) >= 0.5 * np.pi)
         if bad.size:
             i = bad[0]
-            raise TrackError(_where(where, field, line(i)) + f"|angle| {abs(arr[i]):.4f} rad "
-                             f">= pi/2 at s = {s[i]:.3f} m (not a road)")
+            raise TrackError(_where(where, field, _line(lines, field, i))
+                             + f"|angle| {abs(arr[i]):.4f} rad >= pi/2 at s = {s[i]:.3f} m "
+                             "(not a road)")
     for k in (0, 1):
         if arrays[k + 2] is not None:
             check_rate(s, arrays[k], arrays[k + 2], where, fields[k + 2], fields[k], lines)
@@ -142,10 +144,19 @@ def check_rate(s, angle, rate, where: str, field: str, angle_field: str, lines=N
     if bad.size:
         i = bad[0]
         raise TrackError(
-            _where(where, field, None if lines is None else int(lines[i + 1]))
+            _where(where, field, _line(lines, field, i + 1))
             + f"disagrees with the derivative of '{angle_field}' at s = {s[i]:.3f}.."
             f"{s[i + 1]:.3f} m: angle change {np.diff(angle)[i]:.3e} rad, integrated rate "
             f"{np.diff(angle)[i] - miss[i]:.3e} rad (tolerance {ANGLE_TOL_RAD:g} rad)")
+
+
+def _line(lines, field: str, i: int) -> int | None:
+    """Source line of node i of ``field``: lines per node, per field (dict), or None."""
+    if lines is None:
+        return None
+    if isinstance(lines, dict):
+        return lines.get(field)
+    return int(lines[i])
 
 
 def spline_rate(s, angle, closed: bool) -> np.ndarray:
@@ -393,8 +404,10 @@ class Track:
         if keep not in ("geodesic", "yaw"):
             raise ValueError(f"keep must be 'geodesic' or 'yaw', got {keep!r}")
         s = self.s_nodes
-        th, be = (np.broadcast_to(np.asarray(a, float), s.shape).copy() for a in (slope, bank))
-        road = {"slope": th, "bank": be, "slope_rate": slope_rate, "bank_rate": bank_rate}
+        th, be, th_rate, be_rate = (
+            None if a is None else np.broadcast_to(np.asarray(a, float), s.shape).copy()
+            for a in (slope, bank, slope_rate, bank_rate))
+        road = {"slope": th, "bank": be, "slope_rate": th_rate, "bank_rate": be_rate}
         probe = Track(s, self.kappa_nodes, self.width_left_nodes, self.width_right_nodes,
                       closed=self.closed, **road)  # validates, fills the rates
         kappa = self.kappa_nodes
