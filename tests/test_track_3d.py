@@ -436,7 +436,7 @@ def test_native_3d_closed_must_repeat_first_angles(tmp_path):
     rows = [f"{10.0 * i},0.0,5,5,0.05,{0.01 if i < 5 else 0.02},0.0,0.0" for i in range(6)]
     text = NATIVE_3D.format(columns="slope_rad,bank_rad,slope_rate_radpm,bank_rate_radpm",
                             rows="\n".join(rows)).replace("closed: false", "closed: true")
-    expect(write(tmp_path, "c.track", text), "line 13", "repeat")
+    expect(write(tmp_path, "c.track", text), "'bank_rad'", "line 13", "repeat")
 
 
 def test_native_3d_nan_bank(tmp_path):

@@ -153,11 +153,11 @@ def read_native(path) -> Track:
     road = _native_road(path, keys, d, lines)
     _check_nan(path, d, lines)
     s, k, wl, wr = (d[c] for c in NATIVE_COLUMNS)
-    firsts = [k, wl, wr] + [d[c] for c in ROAD_COLUMNS if c in d and road]
-    if closed and s.size and not np.allclose([a[0] for a in firsts], [a[-1] for a in firsts],
-                                             rtol=0.0, atol=1e-9):
-        raise _error(path, "kappa_1pm", "closed track: last row must repeat the first row's "
-                     "curvature, widths (and angles)", int(lines[-1]))
+    repeated = NATIVE_COLUMNS[1:] + (tuple(c for c in ROAD_COLUMNS if c in d) if road else ())
+    for c in repeated if closed and s.size else ():
+        if abs(d[c][-1] - d[c][0]) > 1e-9:
+            raise _error(path, c, "closed track: last row must repeat the first row's "
+                         "curvature, widths (and angles, rates)", int(lines[-1]))
     if s.size and abs(s[0]) > 1e-9:
         raise _error(path, "s_m", f"arc length must start at 0, got {s[0]}", int(lines[0]))
     validate_nodes(s, k, wl, wr, where=str(path), lines=lines, min_points=4,

@@ -174,6 +174,10 @@ class Track:
     For closed tracks every query s (m) wraps modulo ``length``; for open tracks s must lie
     in [0, length]. Heading of a closed track is continuous within one lap and jumps by the
     lap's total heading change (about +-2 pi) when s wraps.
+
+    Given ``slope`` or ``bank`` (rad per node; rates in rad/m, spline derivatives if not
+    given; start elevation ``z0``, m) the track is a 3D ribbon (``is_3d``): ``kappa`` is
+    then the geodesic curvature and s the arc length along the 3D centreline.
     """
 
     def __init__(self, s_nodes, kappa, width_left, width_right, *, x0=0.0, y0=0.0, psi0=0.0,
@@ -299,7 +303,7 @@ class Track:
         return values[i] + (values[i + 1] - values[i]) * (t / h)
 
     def curvature(self, s):
-        """Curvature kappa(s) (1/m), positive for left turns."""
+        """Curvature kappa(s) (1/m), positive for left turns (geodesic on a 3D track)."""
         return self._linear(self.kappa_nodes, s)
 
     def width_left(self, s):
