@@ -265,9 +265,8 @@ def test_mugello_3d_plan_matches_the_2d_file(lap3d):
     assert distance_to_curve(load_track("mugello"), x, y).max() < 1.0
 
 
-def test_mugello_3d_surface_reaches_the_files_borders(lap3d):
-    # the file's 3D border points = surface_point(s, +nl) and (s, -nr): widths along the
-    # road's lateral axis, bank sign; 0.02 m = the centreline's reconstruction error + 5 mm
+def mugello_3d_file(lap3d):
+    """The shipped file's arrays (by field) and the track's s at its points (m)."""
     from moto_exu.track.formats import _parse_xml, _xml_array
     from moto_exu.track.geometry import project
 
@@ -277,7 +276,22 @@ def test_mugello_3d_surface_reaches_the_files_borders(lap3d):
     def arr(field):
         return _xml_array(el, path, field)[0]
 
-    s, _ = project(lap3d, arr("centerline/x"), -arr("centerline/y"))
+    return arr, project(lap3d, arr("centerline/x"), -arr("centerline/y"))[0]
+
+
+def test_mugello_3d_geodesic_curvature_matches_the_files_yaw_rate(lap3d):
+    # kappa_g = psi' cos(theta) cos(beta) + theta' sin(beta) with the file's psi' = -yaw_dot
+    # and bank = roll: rms 3.4e-5 1/m (the other sign of the theta' term: 1.6e-4)
+    arr, s = mugello_3d_file(lap3d)
+    r = lap3d.road(s)
+    kg = ribbon.geodesic_curvature(-arr("yaw_dot"), r["slope"], r["slope_rate"], arr("roll"))
+    assert np.sqrt(np.mean((kg - lap3d.curvature(s)) ** 2)) < 5e-5
+
+
+def test_mugello_3d_surface_reaches_the_files_borders(lap3d):
+    # the file's 3D border points = surface_point(s, +nl) and (s, -nr): widths along the
+    # road's lateral axis, bank sign; 0.02 m = the centreline's reconstruction error + 5 mm
+    arr, s = mugello_3d_file(lap3d)
     err = []
     for side, n in (("left", arr("nl")), ("right", -arr("nr"))):
         want = np.column_stack([arr(f"{side}_boundary/x"), -arr(f"{side}_boundary/y"),
