@@ -125,14 +125,19 @@ def fig3_speed(result):
 
 
 def _elevation_panel(ax, result) -> None:
-    """The road's centre-line elevation z [m] against arc length (line 0), shaded below."""
+    """The road's centre-line elevation z [m] against arc length (line 0), shaded below,
+    its y range fitted to the part shown (0 to 900 m); the title gives the whole range."""
     z = road_of(result)["z"]
+    shown = z[result.s <= ax.get_xlim()[1]]
+    lo, hi = float(shown.min()), float(shown.max())
+    pad = 0.1 * max(hi - lo, 1.0)
     ax.plot(result.s, z, color="tab:brown", lw=1.2, label="elevation")
-    ax.fill_between(result.s, z, float(z.min()), color="tab:brown", alpha=0.15, lw=0)
+    ax.fill_between(result.s, z, lo - pad, color="tab:brown", alpha=0.15, lw=0)
+    ax.set_ylim(lo - pad, hi + pad)
     ax.set_ylabel("Elevation z [m]")
     ax.set_xlabel("Curvilinear abscissa [m]")
-    ax.set_title(f"road elevation of the centre line ({z.max() - z.min():.1f} m range)",
-                 fontsize=9)
+    ax.set_title(f"road elevation of the centre line (whole result: {z.min():.1f} to "
+                 f"{z.max():.1f} m)", fontsize=9)
     ax.grid(True, alpha=0.3)
 
 

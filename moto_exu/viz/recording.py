@@ -203,14 +203,13 @@ def road_axes(psi, slope, bank) -> np.ndarray:
     return np.stack([tangent, left, normal], axis=-1)
 
 
-def surface_points(track, s, n) -> np.ndarray:
-    """(k, 3) points (m) of the road surface at arc lengths s (m) and offsets n (m, > 0 to
-    the left, ISO) along the road's lateral axis; z = 0 on a 2D track."""
+def road_line(track, s) -> tuple[np.ndarray, np.ndarray]:
+    """(k, 3) centre-line points (m, z = 0 on a 2D track) and (k, 3) unit lateral axes (to
+    the left, in the road surface) of ``track`` at arc lengths s (m)."""
     s = np.asarray(s, float)
     road = track_road(track, s)
     left = road_axes(track.heading(s), road["slope"], road["bank"])[:, :, 1]
-    centre = np.column_stack([*track.position(s), road["z"]])
-    return centre + np.asarray(n, float)[:, None] * left
+    return np.column_stack([*track.position(s), road["z"]]), left
 
 
 def ground_height(result) -> np.ndarray:
@@ -261,9 +260,9 @@ def _log_track(rec: rr.RecordingStream, track) -> None:
     """Surface (mesh), borders and centre line at the road's elevation; points every 100 m."""
     L = track.length
     s = np.linspace(0.0, L, max(int(math.ceil(L / TRACK_DS)), 2) + 1)
-    left = surface_points(track, s, track.width_left(s))
-    right = surface_points(track, s, -track.width_right(s))
-    centre = surface_points(track, s, np.zeros_like(s))
+    centre, axis = road_line(track, s)
+    left = centre + track.width_left(s)[:, None] * axis
+    right = centre - track.width_right(s)[:, None] * axis
     lift = np.array([0.0, 0.0, 1.0])
     rec.log("world/track/borders", rr.LineStrips3D([left + 0.02 * lift, right + 0.02 * lift],
                                                    colors=[(235, 235, 235)], radii=0.15),
@@ -279,7 +278,7 @@ def _log_track(rec: rr.RecordingStream, track) -> None:
     rec.log("world/track/surface", rr.Mesh3D(vertex_positions=verts, triangle_indices=tri,
                                              albedo_factor=(95, 95, 100)), static=True)
     sp = np.arange(0.0, L + 1e-6, POINT_SPACING)
-    pts = surface_points(track, sp, np.zeros_like(sp)) + 1.5 * lift
+    pts = road_line(track, sp)[0] + 1.5 * lift
     rec.log("world/track/points", rr.Points3D(pts, labels=[point_label(i) for i in range(sp.size)],
                                               radii=0.5, colors=[(255, 200, 0)],
                                               show_labels=False), static=True)
