@@ -279,13 +279,13 @@ def mugello_3d_file(lap3d):
     return arr, project(lap3d, arr("centerline/x"), -arr("centerline/y"))[0]
 
 
-def test_mugello_3d_geodesic_curvature_matches_the_files_yaw_rate(lap3d):
-    # kappa_g = psi' cos(theta) cos(beta) + theta' sin(beta) with the file's psi' = -yaw_dot
-    # and bank = roll: rms 3.4e-5 1/m (the other sign of the theta' term: 1.6e-4)
+def test_mugello_3d_yaw_rate_matches_the_files(lap3d):
+    # heading = -yaw (the file's y points south): psi' of the reconstruction = -yaw_dot,
+    # rms 3.4e-5 rad/m against an rms yaw_dot of 8.0e-3 rad/m
     arr, s = mugello_3d_file(lap3d)
     r = lap3d.road(s)
-    kg = ribbon.geodesic_curvature(-arr("yaw_dot"), r["slope"], r["slope_rate"], arr("roll"))
-    assert np.sqrt(np.mean((kg - lap3d.curvature(s)) ** 2)) < 5e-5
+    psi_rate = ribbon.yaw_rate(lap3d.curvature(s), r["slope"], r["slope_rate"], r["bank"])
+    assert np.sqrt(np.mean((psi_rate + arr("yaw_dot")) ** 2)) < 5e-5
 
 
 def test_mugello_3d_surface_reaches_the_files_borders(lap3d):
