@@ -339,17 +339,26 @@ def test_result_without_road_columns_is_flat(man):
     assert not vr.on_3d_road(old) and np.all(vr.ground_height(old) == 0.0)
 
 
-def test_road_axes_match_the_track():
-    """road_axes is the shipped 3D track's own road frame (``track.frame``)."""
-    from moto_exu.track import load_track, shipped_names
+@pytest.fixture(scope="module")
+def mugello_3d():
+    from moto_exu.track import load_track
 
-    if "mugello_3d" not in shipped_names():
-        pytest.skip("mugello_3d not shipped yet")
-    t = load_track("mugello_3d")
-    s = np.linspace(0.0, t.length, 50)
-    r = t.road(s)
-    np.testing.assert_allclose(vr.road_axes(t.heading(s), r["slope"], r["bank"]), t.frame(s),
-                               atol=1e-12)
+    return load_track("mugello_3d")
+
+
+def test_road_axes_match_the_track(mugello_3d):
+    """road_axes is the shipped 3D track's own road frame (``track.frame``)."""
+    s = np.linspace(0.0, mugello_3d.length, 50)
+    r = mugello_3d.road(s)
+    np.testing.assert_allclose(vr.road_axes(mugello_3d.heading(s), r["slope"], r["bank"]),
+                               mugello_3d.frame(s), atol=1e-12)
+
+
+def test_ground_point_is_the_tracks_surface(mugello_3d, bike):
+    """On mugello_3d the bike's ground elevation is the track's own surface point at (s, n)."""
+    man = synthetic_manoeuvre(mugello_3d, bike)
+    z = mugello_3d.surface_point(man.s, -man.n)[2]  # surface_point's offset: > 0 left
+    np.testing.assert_allclose(vr.ground_height(man), z, atol=1e-9)
 
 
 # ---------------------------------------------------------------- in-plane recording
