@@ -68,13 +68,11 @@ class UserFunctions:
     """The recorded user functions of one model (kept alive with the model: Exudyn holds
     only references to their expression trees)."""
 
-    tyre_r: object
-    tyre_f: object
+    wheel_r: object
+    wheel_f: object
     chain_aero: object
     fork: object
     shock: object
-    brake_f: object
-    brake_r: object
     gravity: object
 
 
@@ -118,20 +116,16 @@ def _record_scalar_function(mbs, fn, uf_name: str, item_type: str):
     return CreateSymbolicUserFunction(mbs, fn, uf_name, itemTypeName=item_type)
 
 
-def tyre_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
+def tyre_terms(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs, y, vx, vy, w):
     """Generalised force of one tyre on its wheel node (x, y, theta): (S, N, R S + M), from
-    :func:`forces.tyre_forces` at the node's state; ref_y: the node's reference height, m
-    (the user function sees displacements)."""
+    :func:`forces.tyre_forces` at the node's height displacement y (m; ref_y: the node's
+    reference height, m: the user function sees displacements), velocities vx, vy (m/s)
+    and spin w (rad/s)."""
     R = bike.gross.R_f if front else bike.gross.R_r
     h, dh = (inp["h_f"], inp["dh_f"]) if front else (inp["h_r"], inp["dh_r"])
-
-    def fn(mbs, t, itemIndex, q, q_t):
-        vx, vy, w = q_t[0], q_t[1], q_t[2]
-        N, S, M = forces.tyre_forces(bike, front, R - (ref_y + q[1]) + h, dh * vx - vy, vx, w,
-                                     SYMBOLIC)
-        return [S, N, R * S + M]
-
-    return fn
+    N, S, M = forces.tyre_forces(bike, front, R - (ref_y + y) + h, dh * vx - vy, vx, w,
+                                 SYMBOLIC)
+    return [S, N, R * S + M]
 
 
 def chain_aero_function(bike: Motorcycle, ref, inp: StepInputs):
@@ -166,6 +160,28 @@ def chain_aero_function(bike: Motorcycle, ref, inp: StepInputs):
     return fn
 
 
+def wheel_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
+    """Generalised forces on a wheel node and its brake carrier's node (x, y, theta of each;
+    the swingarm at the rear, the frame at the front): the tyre (:func:`tyre_terms`) on the
+    wheel and the brake, the shared brake couple tau at the wheel's spin relative to its
+    carrier, +tau on the wheel and -tau on the carrier. ref_y: the wheel node's reference
+    height, m.
+
+    Tyre and brake share one element because every Exudyn item costs its own bookkeeping at
+    every residual (the two brake connectors this replaces took 12 % of the solver's time on
+    a coasting run). An element's symbolic vectors hold at most 8 entries (a longer one
+    aborts Exudyn 1.13.6), so an element spans two planar nodes at most."""
+    R, v_reg, demand = ((bike.gross.R_f if front else bike.gross.R_r), bike.inplane.v_reg,
+                        inp["MFf" if front else "MFr"])
+
+    def fn(mbs, t, itemIndex, q, q_t):
+        S, N, M = tyre_terms(bike, front, ref_y, inp, q[1], q_t[0], q_t[1], q_t[2])
+        tau = forces.brake_torque(demand, q_t[2] - q_t[5], R, v_reg, SYMBOLIC)
+        return [S, N, M + tau, _real(0.0), _real(0.0), -tau]
+
+    return fn
+
+
 def fork_function(bike: Motorcycle, inp: StepInputs):
     """Fork force along its axis, N (> 0 extends): the shared fork law (coil, damper, stops,
     air spring) at the stroke (connector displacement - extended length) plus the anti-dive
@@ -192,18 +208,6 @@ def shock_function(bike: Motorcycle):
     return fn
 
 
-def brake_function(bike: Motorcycle, inp: StepInputs, front: bool):
-    """Brake connector torque, N m: minus the shared brake couple at the wheel's spin
-    relative to its carrier and the step's demand."""
-    R = bike.gross.R_f if front else bike.gross.R_r
-    v_reg, demand = bike.inplane.v_reg, inp["MFf" if front else "MFr"]
-
-    def fn(mbs, t, itemNumber, rotation, angularVelocity, stiffness, damping, offset):
-        return -forces.brake_torque(demand, angularVelocity, R, v_reg, SYMBOLIC)
-
-    return fn
-
-
 def gravity_function(inp: StepInputs):
     """Acceleration of the mass-proportional load, m/s^2: (0, -g*, 0)."""
 
@@ -215,32 +219,28 @@ def gravity_function(inp: StepInputs):
 
 def attach(mbs, items: dict, loads, bike: Motorcycle, ref, inp: StepInputs) -> UserFunctions:
     """Record the user functions and set them on the model's items (names as in
-    exudyn_model: tyre_r, tyre_f, chain_aero, fork, shock, brake_f, brake_r) and its
-    apparent-gravity loads (``loads``: their indices); ref: reference (x, y) of the nodes
-    (rear wheel, frame, swingarm, front wheel), m."""
+    exudyn_model: wheel_r, wheel_f, chain_aero, fork, shock) and its apparent-gravity loads
+    (``loads``: their indices); ref: reference (x, y) of the nodes (rear wheel, frame,
+    swingarm, front wheel), m."""
     spring, torsion = "ObjectConnectorLinearSpringDamper", "ObjectConnectorTorsionalSpringDamper"
+    generic = "ObjectGenericODE2"
     ufs = UserFunctions(
-        tyre_r=_record_vector_function(mbs, tyre_function(bike, False, ref[0][1], inp), 3,
-                                       "ObjectGenericODE2", "tyre_r"),
-        tyre_f=_record_vector_function(mbs, tyre_function(bike, True, ref[3][1], inp), 3,
-                                       "ObjectGenericODE2", "tyre_f"),
+        wheel_r=_record_vector_function(mbs, wheel_function(bike, False, ref[0][1], inp), 6,
+                                        generic, "wheel_r"),
+        wheel_f=_record_vector_function(mbs, wheel_function(bike, True, ref[3][1], inp), 6,
+                                        generic, "wheel_f"),
         chain_aero=_record_vector_function(mbs, chain_aero_function(bike, ref[:2], inp), 6,
-                                           "ObjectGenericODE2", "chain_aero"),
+                                           generic, "chain_aero"),
         fork=_record_scalar_function(mbs, fork_function(bike, inp), "springForceUserFunction",
                                      spring),
         shock=_record_scalar_function(mbs, shock_function(bike), "springTorqueUserFunction",
                                       torsion),
-        brake_f=_record_scalar_function(mbs, brake_function(bike, inp, True),
-                                        "springTorqueUserFunction", torsion),
-        brake_r=_record_scalar_function(mbs, brake_function(bike, inp, False),
-                                        "springTorqueUserFunction", torsion),
         gravity=_record_scalar_function(mbs, gravity_function(inp), "loadVectorUserFunction",
                                         "LoadMassProportional"))
-    for name in ("tyre_r", "tyre_f", "chain_aero"):
+    for name in ("wheel_r", "wheel_f", "chain_aero"):
         mbs.SetObjectParameter(items[name], "forceUserFunction", getattr(ufs, name))
     mbs.SetObjectParameter(items["fork"], "springForceUserFunction", ufs.fork)
-    for name in ("shock", "brake_f", "brake_r"):
-        mbs.SetObjectParameter(items[name], "springTorqueUserFunction", getattr(ufs, name))
+    mbs.SetObjectParameter(items["shock"], "springTorqueUserFunction", ufs.shock)
     for load in loads:
         mbs.SetLoadParameter(load, "loadVectorUserFunction", ufs.gravity)
     return ufs

@@ -14,11 +14,11 @@ each load enters Exudyn:
 - fork and rear suspension: ``ObjectConnectorLinearSpringDamper`` along the fork axis and
   ``ObjectConnectorTorsionalSpringDamper`` about the pivot, each with the shared suspension
   law (spring, progressive or not, damper, stops) as a symbolic user function;
-- tyres: one ``ObjectGenericODE2`` on the two wheel nodes whose symbolic force user function
-  is the shared tyre law (radial load with lift-off, Magic-Formula longitudinal force,
-  rolling-resistance couple) at the wheel nodes' positions and velocities;
-- brakes: ``ObjectConnectorTorsionalSpringDamper`` between the brake carrier and each wheel,
-  the shared brake law of the relative spin as a symbolic user function;
+- tyres and brakes: one ``ObjectGenericODE2`` per wheel, on the wheel node and its brake
+  carrier's node (swingarm, frame), whose symbolic force user function is the shared tyre
+  law (radial load with lift-off, Magic-Formula longitudinal force, rolling-resistance
+  couple) at the wheel node's position and velocities plus the shared brake couple at the
+  wheel's spin relative to its carrier;
 - chain pull and aerodynamics: one ``ObjectGenericODE2`` on the rear-wheel and frame nodes
   whose symbolic user function is the chain tension along its direction (both per-step
   inputs, the direction at the configuration predicted for the step's end) and the shared
@@ -156,7 +156,6 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
     ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
     foot = (P2[0] + ip.axis_l * ce, P2[1] + ip.axis_l * se)  # foot of P2's normal on the axis
     mk["frame_axis"] = _marker(mbs, b[2], _local(pos0, 1, foot))
-    mk["frame_G4"] = _marker(mbs, b[2], _local(pos0, 1, (q_ref[7], q_ref[8])))
     m.items["pivot"] = mbs.AddObject(ei.ObjectJointRevolute2D(
         markerNumbers=[mk["frame_P2"], mk["arm_P2"]]))
     m.items["axle"] = mbs.AddObject(ei.ObjectJointRevolute2D(
@@ -170,26 +169,22 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
         markerNumbers=[mk["frame_axis"], mk["front"]], axisMarker0=[-se, ce, 0.0]))
     m.items["shock"] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
         markerNumbers=[mk["frame_P2"], mk["arm_P2"]]))
-    for name, (carrier, wheel) in {"brake_f": (mk["frame_G4"], mk["front"]),
-                                   "brake_r": (mk["arm_G1"], mk["rear"])}.items():
-        m.items[name] = mbs.AddObject(ei.ObjectConnectorTorsionalSpringDamper(
-            markerNumbers=[carrier, wheel], stiffness=0.0, damping=0.0))
     m.items.update({f"marker_{k}": v for k, v in mk.items()})
 
 
 def _add_tyres_and_loads(m: ExudynModel) -> None:
-    """The tyre elements (one per wheel), the chain-and-air element and g*."""
+    """The wheel elements (tyre and brake: wheel node and its brake carrier's node), the
+    chain-and-air element and g*."""
     mbs, gp = m.mbs, m.bike.gross
-    z3 = np.zeros((3, 3))
-    for name, body in (("tyre_r", 1), ("tyre_f", 4)):
+    z6 = np.zeros((6, 6))
+    for name, wheel, carrier in (("wheel_r", 1, 3), ("wheel_f", 4, 2)):
         m.items[name] = mbs.AddObject(ei.ObjectGenericODE2(
-            nodeNumbers=[m.nodes[body]], massMatrix=z3, stiffnessMatrix=z3, dampingMatrix=z3,
-            forceVector=np.zeros(3)))
+            nodeNumbers=[m.nodes[wheel], m.nodes[carrier]], massMatrix=z6, stiffnessMatrix=z6,
+            dampingMatrix=z6, forceVector=np.zeros(6)))
     for b in BODIES:
         mm = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=m.bodies[b]))
         m.loads[f"gravity_{b}"] = mbs.AddLoad(ei.LoadMassProportional(
             markerNumber=mm, loadVector=[0.0, -gp.g, 0.0]))
-    z6 = np.zeros((6, 6))
     m.items["chain_aero"] = mbs.AddObject(ei.ObjectGenericODE2(
         nodeNumbers=[m.nodes[1], m.nodes[2]], massMatrix=z6, stiffnessMatrix=z6,
         dampingMatrix=z6, forceVector=np.zeros(6)))
