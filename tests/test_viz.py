@@ -346,12 +346,14 @@ def mugello_3d():
     return load_track("mugello_3d")
 
 
-def test_road_axes_match_the_track(mugello_3d):
-    """road_axes is the shipped 3D track's own road frame (``track.frame``)."""
-    s = np.linspace(0.0, mugello_3d.length, 50)
-    r = mugello_3d.road(s)
-    np.testing.assert_allclose(vr.road_axes(mugello_3d.heading(s), r["slope"], r["bank"]),
-                               mugello_3d.frame(s), atol=1e-12)
+def test_3d_borders_are_the_tracks_surface(mugello_3d, tmp_path):
+    """On mugello_3d the drawn left border is the track's own surface point at w_left."""
+    vr.record_manoeuvre(synthetic_manoeuvre(mugello_3d, load_bike("aprilia_250_1998")),
+                        mugello_3d, tmp_path / "m3d.rrd")
+    left, _ = static_strips(read_entities(tmp_path / "m3d.rrd"), "world/track/borders")
+    s = track_samples(mugello_3d)
+    want = np.column_stack(mugello_3d.surface_point(s, mugello_3d.width_left(s)))
+    np.testing.assert_allclose(left - [0, 0, 0.02], want, atol=2e-3)  # float32, z ~ 280 m
 
 
 def test_ground_point_is_the_tracks_surface(mugello_3d, bike):

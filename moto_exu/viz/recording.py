@@ -18,7 +18,8 @@ Rerun timelines are integer or time-like; played back, it advances 1 m per frame
 ``plane_to_world`` undoes it.
 
 Three-dimensional roads: the track's road frame ``Rz(psi) Ry(-slope) Rx(bank)`` (tangent,
-left, normal; slope > 0 uphill, bank > 0 with the right edge lower) places the borders and
+left, normal: ``track.ribbon.frame``; slope > 0 uphill, bank > 0 with the right edge lower)
+places the borders and
 the surface at their elevations, and the motorcycle's yaw frame is the road frame turned by
 -alpha about the road normal (its roll phi is measured from the normal). A 2D track, or a
 result without road columns, has slope = bank = z = 0: the flat drawing.
@@ -37,6 +38,7 @@ import rerun.blueprint as rrb
 
 from moto_exu.inplane.forces import NUMPY, chain_line
 from moto_exu.inplane.natural import configuration
+from moto_exu.track import ribbon
 from moto_exu.viz import bike3d
 from moto_exu.viz.gg import envelopes, gross_from_meta
 
@@ -191,24 +193,12 @@ def track_road(track, s) -> dict[str, np.ndarray]:
     return {k: np.asarray(road[k], float) for k in ROAD_KEYS}
 
 
-def road_axes(psi, slope, bank) -> np.ndarray:
-    """(n, 3, 3) road frames in the world (ISO): columns tangent, left, normal, for plan
-    headings psi, slopes and banks (rad); the track's ``Rz(psi) Ry(-slope) Rx(bank)``."""
-    cp, sp = np.cos(psi), np.sin(psi)
-    ct, st = np.cos(slope), np.sin(slope)
-    cb, sb = np.cos(bank), np.sin(bank)
-    tangent = np.stack([ct * cp, ct * sp, st], axis=-1)
-    left = np.stack([-st * sb * cp - cb * sp, -st * sb * sp + cb * cp, ct * sb], axis=-1)
-    normal = np.stack([-st * cb * cp + sb * sp, -st * cb * sp - sb * cp, ct * cb], axis=-1)
-    return np.stack([tangent, left, normal], axis=-1)
-
-
 def road_line(track, s) -> tuple[np.ndarray, np.ndarray]:
     """(k, 3) centre-line points (m, z = 0 on a 2D track) and (k, 3) unit lateral axes (to
     the left, in the road surface) of ``track`` at arc lengths s (m)."""
     s = np.asarray(s, float)
     road = track_road(track, s)
-    left = road_axes(track.heading(s), road["slope"], road["bank"])[:, :, 1]
+    left = ribbon.frame(track.heading(s), road["slope"], road["bank"])[:, :, 1]
     return np.column_stack([*track.position(s), road["z"]]), left
 
 
