@@ -183,6 +183,21 @@ def test_forces_at_sample_states_equal_the_shared_law(bike, name):
         assert np.max(np.abs(rhs - ref)) < 1e-8 * max(1.0, np.max(np.abs(ref)))
 
 
+def test_gravity_along_the_road_enters_every_body(bike):
+    """On a slope the apparent gravity along the road, g_long = -g sin(theta), is part of
+    Exudyn's generalised forces exactly as in the shared loads (all four bodies)."""
+    rng = np.random.default_rng(5)
+    m = ex.build_model(bike)
+    q, qd = _sample_state(bike, rng)
+    c, g_long = fo.Controls(800.0, 0.0, 0.0), -G * math.sin(0.1)
+    rhs = _exudyn_body_forces(m, q, qd, Inputs(g_const=G * math.cos(0.1), controls_const=c,
+                                               g_long_const=g_long))
+    pos, _ = nat.body_coordinates(bike, q, qd, m.arm_ref)
+    ref = _shared_body_forces(fo.applied_loads(bike, q, qd, c, G * math.cos(0.1),
+                                               g_long=g_long), pos)
+    assert np.max(np.abs(rhs - ref)) < 1e-8 * np.max(np.abs(ref))
+
+
 def test_loads_follow_the_law_away_from_the_step_start(bike):
     """The laws act inside Newton's iterations (symbolic user functions), not as a per-step
     linearisation: at a state moved away from the one the per-step inputs were set at (wheel

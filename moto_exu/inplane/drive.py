@@ -28,14 +28,20 @@ GRID_DT = 1e-3  # s, resampling step of the drive signals (numerical, not physic
 
 
 def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float, dphi=None,
-                     dv=None, dr=None) -> np.ndarray:
-    """Apparent gravity in the symmetry plane at the CoM (paper eq. A1.2), m/s^2, at times t.
+                     dv=None, dr=None, slope=None, bank=None, kappa_n=None) -> np.ndarray:
+    """Apparent gravity in the symmetry plane at the CoM (paper eq. A1.2 on a 3D road), m/s^2,
+    at times t.
 
-    g* = g cos(phi) + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi).
-    t s, u and v m/s, r rad/s, phi rad (same lateral sign for v, r, phi); g m/s^2; h the
-    CoM's height above the roll axis, m (CoM height for thin tyres); b_v distance of the CoM
-    ahead of the point whose lateral velocity is v, m (the paper's b for v at the rear
-    contact; 0 for v measured under the CoM).
+    g* = (g cos(theta) cos(beta) + u^2 kappa_n) cos(phi) - g cos(theta) sin(beta) sin(phi)
+         + u r sin(phi) - h (phi'^2 + r^2 sin^2 phi) + (v' + b_v r') sin(phi)
+    (docs/inplane.md, "Apparent gravity on a 3D road"). t s, u and v m/s, r rad/s (yaw rate
+    about the road normal), phi rad (roll relative to the road normal; same lateral sign for
+    v, r, phi); g m/s^2; h the CoM's height above the roll axis, m (CoM height for thin
+    tyres); b_v distance of the CoM ahead of the point whose lateral velocity is v, m (the
+    paper's b for v at the rear contact; 0 for v measured under the CoM).
+    slope theta (rad, > 0 uphill), bank beta (rad, > 0 right edge lower) and kappa_n (1/m,
+    the road's normal curvature along its tangent, > 0 in a dip) at the samples; None: 0
+    (flat road: then g* = g cos(phi) + ..., the paper's eq. A1.2, to the last bit).
     dphi, dv, dr: the derivatives phi' (rad/s), v' (m/s^2), r' (rad/s^2) at the samples when
     the manoeuvre's model provides them (a ManoeuvreResult's omega, dv, dr); each one not
     given is taken from a not-a-knot cubic spline through the samples.
@@ -43,16 +49,42 @@ def apparent_gravity(t, u, v, r, phi, *, g: float, h: float, b_v: float, dphi=No
     t = np.asarray(t, dtype=float)
     ph = np.asarray(phi, dtype=float)
     rr = np.asarray(r, dtype=float)
+    uu = np.asarray(u, dtype=float)
 
     def deriv(given, samples):
         if given is not None:
             return np.asarray(given, dtype=float)
         return CubicSpline(t, np.asarray(samples, dtype=float))(t, 1)
 
+    def road(values):
+        return np.zeros_like(t) if values is None else np.asarray(values, dtype=float)
+
+    th, be, kn = road(slope), road(bank), road(kappa_n)
     dph, drr, dvv = deriv(dphi, phi), deriv(dr, r), deriv(dv, v)
-    sph = np.sin(ph)
-    return (g * np.cos(ph) + np.asarray(u) * rr * sph - h * (dph ** 2 + rr ** 2 * sph ** 2)
-            + (dvv + b_v * drr) * sph)
+    sph, gct = np.sin(ph), g * np.cos(th)
+    return ((gct * np.cos(be) + uu * uu * kn) * np.cos(ph) - gct * np.sin(be) * sph
+            + uu * rr * sph - h * (dph ** 2 + rr ** 2 * sph ** 2) + (dvv + b_v * drr) * sph)
+
+
+def longitudinal_gravity(slope, *, g: float) -> np.ndarray:
+    """Apparent gravity along the road's tangent in the motorcycle's plane, m/s^2:
+    -g sin(theta) (slope theta, rad, > 0 uphill: uphill slows)."""
+    return -g * np.sin(np.asarray(slope, dtype=float))
+
+
+ROAD_COLUMNS = ("slope", "bank", "kappa_n")  # the road columns the drive reads (0 if absent)
+
+
+def road_columns(man) -> dict:
+    """The manoeuvre's road as keywords of :func:`apparent_gravity` (slope, bank, kappa_n
+    arrays, rad, rad, 1/m); a column the manoeuvre lacks (a 2D track's or an older result)
+    is left out, which means 0: a flat road."""
+    out = {}
+    for name in ROAD_COLUMNS:
+        val = getattr(man, name, None)
+        if val is not None:
+            out[name] = np.asarray(val, dtype=float)
+    return out
 
 
 MANOEUVRE_COLUMNS = ("t", "u", "v", "r", "phi", "Sf", "Sr")  # what the drive reads
@@ -125,6 +157,7 @@ class DriveSample(NamedTuple):
     x_ref: float
     Bf: float
     Br: float
+    g_long: float
 
 
 @dataclass(frozen=True)
@@ -140,12 +173,13 @@ class Drive:
 
     t0: float
     t1: float
-    g_star: Uniform  # m/s^2
+    g_star: Uniform  # m/s^2, apparent gravity normal to the road in the motorcycle's plane
     u: Uniform  # target forward speed, m/s
     x_ref: Uniform  # target distance travelled since t0, m
     Bf: Uniform  # front rim force, N
     Br: Uniform  # rear rim force, N
     s: Uniform  # arc length, m
+    g_long: Uniform | None = None  # m/s^2, apparent gravity along the road (None: 0, flat)
 
     @classmethod
     def from_manoeuvre(cls, bike: Motorcycle, man, *, v_at: str = "com") -> Drive:
@@ -155,10 +189,11 @@ class Drive:
         if v_at not in ("com", "rear_contact"):
             raise ValueError(f"v_at must be 'com' or 'rear_contact', got {v_at!r}")
         t = np.asarray(man.t, dtype=float)
+        road = road_columns(man)
         gs = apparent_gravity(t, man.u, man.v, man.r, man.phi, g=bike.gross.g,
                               h=roll_arm(bike),
                               b_v=bike.gross.b if v_at == "rear_contact" else 0.0,
-                              **model_derivatives(man))
+                              **model_derivatives(man), **road)
         n = max(int(math.ceil((t[-1] - t[0]) / GRID_DT)), 1)
         tg = t[0] + np.arange(n + 1) * ((t[-1] - t[0]) / n)
         dt = float(tg[1] - tg[0])
@@ -170,26 +205,32 @@ class Drive:
             return Uniform(float(t[0]), dt, np.asarray(values, dtype=float))
 
         Bf, Br = rim_forces(bike, man, su(t, 1))
+        g_long = (uni(np.interp(tg, t, longitudinal_gravity(road["slope"], g=bike.gross.g)))
+                  if "slope" in road else None)
         return cls(float(t[0]), float(t[-1]), uni(CubicSpline(t, gs)(tg)), uni(su(tg)),
                    uni(su.antiderivative()(tg)), uni(np.interp(tg, t, Bf)),
-                   uni(np.interp(tg, t, Br)), uni(np.interp(tg, t, s)))
+                   uni(np.interp(tg, t, Br)), uni(np.interp(tg, t, s)), g_long)
 
     def __post_init__(self):
         # the five signals of :meth:`sample` as one row of Python floats per grid point (one
         # lookup and no numpy scalar per call: the Exudyn engine samples once a step)
+        if self.g_long is None:
+            object.__setattr__(self, "g_long", Uniform(self.g_star.t0, self.g_star.dt,
+                                                       np.zeros_like(self.g_star.values)))
         rows = np.column_stack([sig.values for sig in (self.g_star, self.u, self.x_ref,
-                                                       self.Bf, self.Br)]).tolist()
+                                                       self.Bf, self.Br,
+                                                       self.g_long)]).tolist()
         object.__setattr__(self, "_rows", [tuple(r) for r in rows])
 
     def sample(self, t: float) -> DriveSample:
-        """g*, u, x_ref, Bf, Br at time t (s), with one index lookup (all signals share one
+        """g*, u, x_ref, Bf, Br, g_long at time t (s), with one index lookup (all signals share one
         grid); each value is the one of the signal's own :class:`Uniform` at t."""
         i, w = self.g_star.locate(t)
         if w == 0.0:
             return DriveSample(*self._rows[i])
         a, b, v = self._rows[i], self._rows[i + 1], 1.0 - w
         return DriveSample(a[0] * v + b[0] * w, a[1] * v + b[1] * w, a[2] * v + b[2] * w,
-                           a[3] * v + b[3] * w, a[4] * v + b[4] * w)
+                           a[3] * v + b[3] * w, a[4] * v + b[4] * w, a[5] * v + b[5] * w)
 
 
 def rim_forces(bike: Motorcycle, man, du) -> tuple[np.ndarray, np.ndarray]:
@@ -337,8 +378,10 @@ class Inputs:
     controls as functions of time.
 
     With a ``drive`` and a ``controller`` the controls come from the PD speed controller on
-    the pivot's forward travel (x2 - x2_0) and speed; otherwise g_const (m/s^2) and
-    controls_const apply throughout. ``road`` as in :func:`forces.applied_loads`.
+    the pivot's forward travel (x2 - x2_0) and speed; otherwise g_const and g_long_const
+    (m/s^2) and controls_const apply throughout. ``road`` as in
+    :func:`forces.applied_loads` (a profile under the wheels, not the 3D road's slope,
+    which enters as g_long).
     """
 
     drive: Drive | None = None
@@ -347,10 +390,15 @@ class Inputs:
     controls_const: Controls = NO_CONTROLS
     x2_0: float = 0.0  # m, the pivot's x at the start
     road: object = None  # None (flat ground) or an object with height(x), slope(x) (m, 1)
+    g_long_const: float = 0.0  # m/s^2, apparent gravity along the road without a drive
 
     def g_star(self, t: float) -> float:
-        """Apparent gravity at time t (s), m/s^2."""
+        """Apparent gravity normal to the road at time t (s), m/s^2."""
         return self.drive.g_star(t) if self.drive else self.g_const
+
+    def g_long(self, t: float) -> float:
+        """Apparent gravity along the road at time t (s), m/s^2: -g sin(slope)."""
+        return self.drive.g_long(t) if self.drive else self.g_long_const
 
     def u_ref(self, t: float) -> float:
         """Target speed at time t, m/s (0 without a drive)."""
@@ -372,15 +420,17 @@ class Inputs:
             return self.controls_const
         return self.controller.controls(self.drive, t, x2 - self.x2_0, u, geometry)
 
-    def step(self, t: float, x2: float, u: float, geometry=None) -> tuple[float, Controls]:
-        """(g*, controls) at time t (s), as :meth:`g_star` and :meth:`controls` give them,
-        with one lookup of the drive's signals (the Exudyn engine's per-step call)."""
+    def step(self, t: float, x2: float, u: float,
+             geometry=None) -> tuple[float, float, Controls]:
+        """(g*, g_long, controls) at time t (s), as :meth:`g_star`, :meth:`g_long` and
+        :meth:`controls` give them, with one lookup of the drive's signals (the Exudyn
+        engine's per-step call)."""
         if self.drive is None:
-            return self.g_const, self.controls_const
+            return self.g_const, self.g_long_const, self.controls_const
         s = self.drive.sample(t)
         if self.controller is None:
-            return s.g_star, self.controls_const
-        return s.g_star, self.controller.controls_at(s, x2 - self.x2_0, u, geometry)
+            return s.g_star, s.g_long, self.controls_const
+        return s.g_star, s.g_long, self.controller.controls_at(s, x2 - self.x2_0, u, geometry)
 
 
 # ---------------------------------------------------------------- synthetic manoeuvres
@@ -410,6 +460,10 @@ class SyntheticManoeuvre:
     Bf: np.ndarray  # rim forces (wheel torque over rolling radius), N
     Br: np.ndarray
     g_star: np.ndarray  # m/s^2, the apparent gravity the forces were balanced with
+    slope: np.ndarray | None = None  # rad, > 0 uphill (None: flat road, no road columns)
+    bank: np.ndarray | None = None  # rad, > 0 right edge lower
+    kappa_n: np.ndarray | None = None  # 1/m, the road's normal curvature, > 0 in a dip
+    z: np.ndarray | None = None  # m, elevation of the path
 
     @property
     def lap_time(self) -> float:
@@ -441,41 +495,70 @@ def _profiles(phases, u0, blend, t):
     return u, phi
 
 
-def _longitudinal_forces(bike, u, a, gs):
+def _longitudinal_forces(bike, u, a, gs, slope=0.0):
     """(Bf, Br), N: rim forces for straight-line dynamics at speeds u, accelerations a and
-    gravity gs; their sum drives the body, the wheels' spin-up, drag and rolling resistance;
-    braking is split as the loads; in traction the front carries minus its rolling and
-    spin-up loss (the controller uses only the sum then)."""
+    gravity gs on a road of slope (rad, > 0 uphill); their sum drives the body, the wheels'
+    spin-up, drag, rolling resistance and the slope's m g sin(slope); braking is split as the
+    loads; in traction the front carries minus its rolling and spin-up loss (the controller
+    uses only the sum then)."""
     gp, ip = bike.gross, bike.inplane
     drag = 0.5 * gp.rho * gp.CdA * u ** 2
-    Nf = (gp.m * gs * gp.b - gp.m * a * gp.h - drag * gp.h_aero) / gp.p
+    climb = gp.m * gp.g * np.sin(slope)  # acts at the CoM, like the inertia m a
+    Nf = (gp.m * gs * gp.b - (gp.m * a + climb) * gp.h - drag * gp.h_aero) / gp.p
     Nr = gp.m * gs - Nf
     spin = ip.I1 / gp.R_r ** 2 + ip.I4 / gp.R_f ** 2
-    total = gp.m * a + spin * a + drag + gp.f_roll * gp.m * gs
+    total = gp.m * a + spin * a + drag + gp.f_roll * gp.m * gs + climb
     brake = total < 0.0
     Sf = np.where(brake, total * Nf / (Nf + Nr), -(gp.f_roll * Nf + ip.I4 / gp.R_f ** 2 * a))
     return Sf, total - Sf
 
 
+def _road_profile(profile, s):
+    """A road profile at the arc lengths s: None stays None, a number is constant, else the
+    callable's values at s."""
+    if profile is None:
+        return None
+    if callable(profile):
+        return np.asarray(profile(s), dtype=float) * np.ones_like(s)
+    return np.full_like(s, float(profile))
+
+
 def synthetic_manoeuvre(bike: Motorcycle, *, u0: float, phases=STANDARD_PHASES,
-                        blend: float = 1.0, dt: float = 0.01) -> SyntheticManoeuvre:
+                        blend: float = 1.0, dt: float = 0.01, slope=None, bank=None,
+                        kappa_n=None) -> SyntheticManoeuvre:
     """A straight-line-plus-steady-turn manoeuvre: speed from the phases' accelerations,
     roll blended between phases, steady-turn yaw rate r = g tan(phi)/u, v = 0.
 
     u0 initial speed (m/s); phases: :class:`Phase` list (the first phase's roll is the initial
-    roll, so one phase with constant roll gives a constant g* = g / cos(roll)); blend: roll
-    transition time (s); dt: sampling step (s). Bf, Br: quasi-static rim forces (braking
-    split as the loads, traction on the rear) including drag, rolling resistance, wheel spin.
+    roll, so one phase with constant roll gives a constant g* = g / cos(roll) on a flat road);
+    blend: roll transition time (s); dt: sampling step (s). Bf, Br: quasi-static rim forces
+    (braking split as the loads, traction on the rear) including drag, rolling resistance,
+    wheel spin and the slope.
+
+    A 3D road (the columns of a ManoeuvreResult on a 3D track): slope (rad, > 0 uphill),
+    bank (rad, > 0 right edge lower) and kappa_n (1/m, > 0 in a dip), each None (no column:
+    flat), a number (constant) or a callable of the arc length s (m, array) giving the
+    values; kappa_n None with a slope given is the slope's derivative along s, d(slope)/ds
+    (a sag where the slope rises), by a cubic spline. z: the elevation, the integral of
+    sin(slope) over s. The yaw rate stays the flat road's g tan(phi)/u (roll relative to the
+    road normal): a bank changes g* but is not balanced by the phases.
     """
     T = sum(p.duration for p in phases)
     t = np.linspace(0.0, T, int(round(T / dt)) + 1)
     u, phi = _profiles(phases, u0, blend, t)
     r = bike.gross.g * np.tan(phi) / u
     a = np.gradient(u, t)
-    gs = apparent_gravity(t, u, np.zeros_like(t), r, phi, g=bike.gross.g, h=roll_arm(bike),
-                          b_v=0.0)
-    Bf, Br = _longitudinal_forces(bike, u, a, gs)
-    ip, gp = bike.inplane, bike.gross
     s = np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
+    th, be, kn = (_road_profile(p, s) for p in (slope, bank, kappa_n))
+    if kn is None and th is not None:
+        kn = CubicSpline(s, th)(s, 1)
+    z = (None if th is None else
+         np.concatenate([[0.0], np.cumsum(0.5 * (np.sin(th[1:]) + np.sin(th[:-1]))
+                                          * np.diff(s))]))
+    road = {k: v for k, v in (("slope", th), ("bank", be), ("kappa_n", kn)) if v is not None}
+    gs = apparent_gravity(t, u, np.zeros_like(t), r, phi, g=bike.gross.g, h=roll_arm(bike),
+                          b_v=0.0, **road)
+    Bf, Br = _longitudinal_forces(bike, u, a, gs, 0.0 if th is None else th)
+    ip, gp = bike.inplane, bike.gross
     return SyntheticManoeuvre(t, s, u, np.zeros_like(t), r, phi, Bf - ip.I4 / gp.R_f ** 2 * a,
-                              Br - ip.I1 / gp.R_r ** 2 * a, Bf, Br, gs)
+                              Br - ip.I1 / gp.R_r ** 2 * a, Bf, Br, gs, th, be, kn, z)

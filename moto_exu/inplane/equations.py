@@ -128,9 +128,11 @@ def _pose_guess(bike: Motorcycle, g_star: float) -> np.ndarray:
 
 
 def trim(model: Model, g_star: float, speed: float = 0.0,
-         controls: Controls = NO_CONTROLS) -> tuple[np.ndarray, np.ndarray, float]:
+         controls: Controls = NO_CONTROLS,
+         g_long: float = 0.0) -> tuple[np.ndarray, np.ndarray, float]:
     """Quasi-static state: all bodies move at ``speed`` (m/s) with one common acceleration and
-    no relative motion under constant g_star (m/s^2) and controls. Returns (q, qd, accel).
+    no relative motion under constant g_star and g_long (m/s^2, normal to and along the road,
+    :func:`moto_exu.inplane.forces.applied_loads`) and controls. Returns (q, qd, accel).
 
     At speed 0 this is the static equilibrium (the wheels do not spin); otherwise the wheel
     spins are solved too, so that both slips stay constant while accelerating.
@@ -145,7 +147,8 @@ def trim(model: Model, g_star: float, speed: float = 0.0,
 
     def residual(v):
         q, qd = state(v)
-        qdd, _ = model.accelerations(q, qd, applied_loads(bike, q, qd, controls, g_star))
+        qdd, _ = model.accelerations(q, qd, applied_loads(bike, q, qd, controls, g_star,
+                                                          g_long=g_long))
         f = model.M @ qdd  # generalised force imbalance: well scaled for light wheels
         r = [f[1], f[4], q[5] * f[6] - q[6] * f[5], f[8]]
         if speed:
@@ -161,7 +164,8 @@ def trim(model: Model, g_star: float, speed: float = 0.0,
     if ier != 1:
         raise InplaneError(f"trim did not converge: {msg}")
     q, qd = state(v)
-    qdd, _ = model.accelerations(q, qd, applied_loads(bike, q, qd, controls, g_star))
+    qdd, _ = model.accelerations(q, qd, applied_loads(bike, q, qd, controls, g_star,
+                                                      g_long=g_long))
     return q, qd, float(qdd[3])
 
 

@@ -36,14 +36,14 @@ SYMBOLIC = forces.Ops(
     maximum=lambda a, b: esym.max(_real(a), _real(b)),
     where=lambda c, a, b: esym.IfThenElse(c, _real(a), _real(b)))
 
-STEP_INPUTS = ("g_star", "Tc", "chain_ux", "chain_uy", "MFf", "MFr", "F_anti_dive", "h_r",
+STEP_INPUTS = ("g_star", "g_long", "Tc", "chain_ux", "chain_uy", "MFf", "MFr", "F_anti_dive", "h_r",
                "dh_r", "h_f", "dh_f")
 
 
 class StepInputs:
     """Named symbolic variables for the per-step inputs of the user functions.
 
-    g_star: apparent gravity, m/s^2; Tc: chain tension, N; chain_ux, chain_uy: the chain's
+    g_star, g_long: apparent gravity normal to and along the road, m/s^2; Tc: chain tension, N; chain_ux, chain_uy: the chain's
     direction (:func:`forces.chain_direction`); MFf, MFr: brake demands, N m; F_anti_dive:
     anti-dive linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and
     slope (1) under the rear and front wheel.
@@ -209,10 +209,10 @@ def shock_function(bike: Motorcycle):
 
 
 def gravity_function(inp: StepInputs):
-    """Acceleration of the mass-proportional load, m/s^2: (0, -g*, 0)."""
+    """Acceleration of the mass-proportional load, m/s^2: (g_long, -g*, 0)."""
 
     def fn(mbs, t, loadVector):
-        return [0.0 * inp["g_star"], -inp["g_star"], 0.0 * inp["g_star"]]
+        return [1.0 * inp["g_long"], -inp["g_star"], 0.0 * inp["g_star"]]
 
     return fn
 

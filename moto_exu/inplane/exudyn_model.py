@@ -24,7 +24,8 @@ each load enters Exudyn:
   inputs, the direction at the configuration predicted for the step's end) and the shared
   drag and lift law of the drag centre's velocity; anti-dive: a per-step input of the
   fork's user function;
-- apparent gravity g*(t): ``LoadMassProportional`` on every body, g* a per-step input.
+- apparent gravity: ``LoadMassProportional`` on every body, (g_long, -g*) with g*(t) normal
+  to the road and g_long(t) = -g sin(slope) along it, both per-step inputs.
 
 The symbolic user functions (:mod:`moto_exu.inplane.exudyn_laws`) are expression trees of the
 same law functions, evaluated in C++ inside Newton's iterations: every state-dependent law acts
@@ -287,14 +288,15 @@ class StepUpdater:
         a2 = self._pivot_acceleration(pos, vel, acc)
         # step-end configuration for the guard and the chain direction
         q_end = [q[i] + qd[i] * h for i in range(10)]
-        g_star, c = self.inp.step(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h, qd[3] + a2 * h,
-                                  com_geometry(m.bike, q_end))
+        g_star, g_long, c = self.inp.step(t + h, q[3] + (qd[3] + 0.5 * a2 * h) * h,
+                                          qd[3] + a2 * h, com_geometry(m.bike, q_end))
         new_step = advance and (self._start is None or t > self._start[0] + 1e-12)
         if record and new_step:
             self._record_until(t, pos, vel, q, qd)
         if new_step:
             self._start = (t, pos, vel)
         m.inputs.set("g_star", g_star)
+        m.inputs.set("g_long", g_long)
         self._step_inputs(q, qd, q_end, c, pos, vel, acc, h)
 
     def finish(self, t: float) -> None:
@@ -366,8 +368,8 @@ class StepUpdater:
     def record(self, t: float, q, qd) -> None:
         """Store the outputs at time t (s) from the natural state (controls and g* at t)."""
         inp, bike = self.inp, self.m.bike
-        g_star, c = inp.step(t, q[3], qd[3], com_geometry(bike, q))
-        ls = forces.applied_loads(bike, q, qd, c, g_star, road=inp.road)
+        g_star, g_long, c = inp.step(t, q[3], qd[3], com_geometry(bike, q))
+        ls = forces.applied_loads(bike, q, qd, c, g_star, road=inp.road, g_long=g_long)
         kin = ls.kin
         self.states.append((np.array(q), np.array(qd)))
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
@@ -529,16 +531,18 @@ def _result(upd: StepUpdater, meta: dict) -> InplaneResult:
 
 
 def simulate_free_exudyn(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
-                         controls: Controls = NO_CONTROLS, road=None,
+                         controls: Controls = NO_CONTROLS, road=None, g_long: float = 0.0,
                          opt: SolverOptions = SolverOptions()):
-    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s, on
-    flat ground or over ``road`` (see :func:`forces.applied_loads`).
+    """Run at constant g_star and g_long (m/s^2, normal to and along the road) and constant
+    controls from (q0, qd0) for t_end s, on flat ground or over ``road`` (see
+    :func:`forces.applied_loads`).
 
     Same contract as :func:`moto_exu.inplane.handwritten.simulate_free`: returns (t, q, qd)
     arrays of shapes (n,), (n, 10), (n, 10) every ``opt.dt_out``.
     """
     upd = run(build_model(bike), q0, qd0,
-              Inputs(g_const=g_star, controls_const=controls, road=road), 0.0, t_end, opt)
+              Inputs(g_const=g_star, controls_const=controls, road=road,
+                     g_long_const=g_long), 0.0, t_end, opt)
     t = np.array([r[0] for r in upd.rows])
     return t, np.array([s[0] for s in upd.states]), np.array([s[1] for s in upd.states])
 
@@ -565,7 +569,8 @@ def simulate_exudyn(bike: Motorcycle, manoeuvre, *, dt: float = SolverOptions.dt
     drive = Drive.from_manoeuvre(bike, manoeuvre, v_at=v_at)
     ctrl = SpeedController.for_bike(bike)
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
-    q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0)
+    q0, qd0, _ = trim(Model.build(bike), drive.g_star(drive.t0), drive.u(drive.t0), c0,
+                      drive.g_long(drive.t0))
     inputs = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
     t_end = float(output_times(drive.t0, drive.t1, opt.dt_out)[-1])
     upd = run(build_model(bike), q0, qd0, inputs, drive.t0, t_end, opt, progress)

@@ -399,10 +399,10 @@ class LoadSet(NamedTuple):
     chain_angle: float  # rad, from the sprocket towards the pinion
 
 
-def _gravity_loads(bike: Motorcycle, q, g_star: float) -> list[BodyLoad]:
+def _gravity_loads(bike: Motorcycle, q, g_star: float, g_long: float = 0.0) -> list[BodyLoad]:
     ip = bike.inplane
     masses = (ip.m1, ip.m2, ip.m3, ip.m4)
-    return [BodyLoad("gravity", body, (0.0, -m * g_star), centre) for body, m, centre
+    return [BodyLoad("gravity", body, (m * g_long, -m * g_star), centre) for body, m, centre
             in zip(BODIES, masses, natural.mass_centres(bike, q), strict=True)]
 
 
@@ -429,11 +429,13 @@ def _tyre(bike: Motorcycle, centre, vel, omega, front: bool, ground=(0.0, 0.0)):
 
 
 def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
-                  road=None, x_offset: float = 0.0) -> LoadSet:
+                  road=None, x_offset: float = 0.0, g_long: float = 0.0) -> LoadSet:
     """Every applied load on the four bodies at one instant, world axes.
 
     q, qd: natural coordinates and rates (COORDS order); controls: driver inputs; g_star:
-    apparent gravity, m/s^2, acting on all four bodies (on the swingarm at its CoM). Tyre
+    apparent gravity normal to the road, m/s^2, and g_long the one along it (m/s^2,
+    -g sin(slope) on a 3D road, > 0 forward), acting on all four bodies (on the swingarm at
+    its CoM). Tyre
     forces act at the rolling-radius point below each wheel centre; internal forces appear
     as equal and opposite loads on the two bodies they connect. Constraint reactions of the
     joints are not included. road: None (flat ground y = 0) or an object with ``height(x)``
@@ -442,7 +444,7 @@ def applied_loads(bike: Motorcycle, q, qd, controls: Controls, g_star: float, *,
     """
     ip, gp = bike.inplane, bike.gross
     kin = kinematics(bike, q, qd)
-    loads = _gravity_loads(bike, q, g_star)
+    loads = _gravity_loads(bike, q, g_star, g_long)
     Nr, Sr, Mr = _tyre(bike, kin.G1, kin.v1, kin.omega1, False,
                        _ground(road, kin.G1[0] + x_offset))
     Nf, Sf, Mf = _tyre(bike, kin.G4, kin.v4, kin.omega4, True,

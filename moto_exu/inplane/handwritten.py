@@ -31,7 +31,8 @@ def _loads(bike: Motorcycle, inp: Inputs, t: float, q, qd) -> LoadSet:
     """All applied loads at time t for the stored state (x relative to x_ref)."""
     x_ref = inp.x_ref(t)
     c = inp.controls(t, x_ref + q[3], qd[3], com_geometry(bike, q))
-    return applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road, x_offset=x_ref)
+    return applied_loads(bike, q, qd, c, inp.g_star(t), road=inp.road, x_offset=x_ref,
+                         g_long=inp.g_long(t))
 
 
 def _rhs(model: Model, inp: Inputs, progress=None):
@@ -59,16 +60,19 @@ def integrate(model: Model, q0, qd0, t_eval, inp: Inputs, *, method: str = "RK45
 
 
 def simulate_free(bike: Motorcycle, q0, qd0, t_end: float, *, g_star: float,
-                  controls: Controls = NO_CONTROLS, dt_out: float = 0.01, road=None, **kw):
-    """Run at constant g_star (m/s^2) and constant controls from (q0, qd0) for t_end s,
-    on flat ground or over ``road`` (see :func:`forces.applied_loads`).
+                  controls: Controls = NO_CONTROLS, dt_out: float = 0.01, road=None,
+                  g_long: float = 0.0, **kw):
+    """Run at constant g_star and g_long (m/s^2, normal to and along the road) and constant
+    controls from (q0, qd0) for t_end s, on flat ground or over ``road`` (see
+    :func:`forces.applied_loads`).
 
     Returns (t, q, qd) arrays, shapes (n,), (n, 10), (n, 10); keywords go to :func:`integrate`.
     """
     model = Model.build(bike, **({"baumgarte": kw.pop("baumgarte")} if "baumgarte" in kw else {}))
     t = output_times(0.0, t_end, dt_out)
     sol = integrate(model, np.asarray(q0, float), np.asarray(qd0, float), t,
-                    Inputs(g_const=g_star, controls_const=controls, road=road), **kw)
+                    Inputs(g_const=g_star, controls_const=controls, road=road,
+                           g_long_const=g_long), **kw)
     return sol.t, sol.y[:10].T, sol.y[10:].T
 
 
@@ -94,7 +98,8 @@ def simulate_handwritten(bike: Motorcycle, manoeuvre, *, dt_out: float = 0.01,
     drive = Drive.from_manoeuvre(bike, manoeuvre, v_at=v_at)
     ctrl = SpeedController.for_bike(bike)
     c0 = ctrl.controls(drive, drive.t0, 0.0, drive.u(drive.t0))
-    q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0)
+    q0, qd0, _ = trim(model, drive.g_star(drive.t0), drive.u(drive.t0), c0,
+                      drive.g_long(drive.t0))
     inp = Inputs(drive, ctrl, x2_0=float(q0[3]), road=road)
     t = output_times(drive.t0, drive.t1, dt_out)
     sol = integrate(model, q0, qd0, t, inp, method=method, rtol=rtol, atol=atol,
