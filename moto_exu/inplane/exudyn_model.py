@@ -57,7 +57,7 @@ from moto_exu.inplane.natural import (
     body_coordinates,
     com_geometry,
     configuration,
-    constraints,
+    constraint_error,
     frame_offset,
     natural_coordinates,
     natural_lists,
@@ -375,7 +375,7 @@ class StepUpdater:
         self.rows.append((t, inp.arc(t), kin.stroke_f, kin.stroke_r, kin.arm_angle,
                           kin.pitch, ls.Nf, ls.Nr, ls.Sf, ls.Sr, c.Tc, ls.tau_f, ls.tau_r,
                           qd[3], inp.u_ref(t), g_star,
-                          float(np.max(np.abs(constraints(bike, q))))))
+                          constraint_error(bike, q)))
         xr = inp.drive.x_ref(t) if inp.drive else 0.0  # stored x relative to x_ref (result.py)
         self.qrows.append(tuple(float(v) - (xr if i in (0, 3, 7) else 0.0)
                                 for i, v in enumerate(q)))

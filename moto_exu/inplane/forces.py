@@ -330,11 +330,18 @@ def chain_direction(bike: Motorcycle, q) -> tuple[float, float]:
     return chain_line((q[0], q[1]), pinion, ip.r_c, ip.r_p)[0]
 
 
+def _floats(v) -> list:
+    """A coordinate vector as a list of Python floats (a list of floats is taken as it is)."""
+    if isinstance(v, list):
+        return v
+    return np.asarray(v, dtype=float).tolist()
+
+
 def kinematics(bike: Motorcycle, q, qd) -> Kinematics:
     """Kinematic quantities from the natural coordinates q and their rates qd (see COORDS)."""
     ip = bike.inplane
-    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = np.asarray(q, dtype=float).tolist()
-    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = np.asarray(qd, dtype=float).tolist()
+    x1, y1, _, x2, y2, c2, s2, x4, y4, _ = _floats(q)
+    vx1, vy1, w1, vx2, vy2, dc2, ds2, vx4, vy4, w4 = _floats(qd)
     ce, se = math.cos(ip.axis_eps), math.sin(ip.axis_eps)
     ta = (-(s2 * ce + c2 * se), c2 * ce - s2 * se)
     dta = (-(ds2 * ce + dc2 * se), dc2 * ce - ds2 * se)

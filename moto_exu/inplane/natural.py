@@ -84,6 +84,12 @@ def constraints(bike: Motorcycle, q) -> np.ndarray:
                      - ip.axis_l])
 
 
+def constraint_error(bike: Motorcycle, q) -> float:
+    """Largest |residual| of :func:`constraints` at q, on Python floats (the outputs'
+    constraint_error)."""
+    return max(abs(v) for v in constraints(bike, q).tolist())
+
+
 def constraint_jacobian(bike: Motorcycle, q) -> np.ndarray:
     """Phi_q, 3x10."""
     ip = bike.inplane
