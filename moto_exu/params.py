@@ -65,6 +65,10 @@ class GrossParameters:
     Iw_r: float = param("kg m^2", 0.0, lo_open=False, doc="rear wheel polar (spin) inertia")
     caster: float = param("rad", 0.0, lo_open=False, hi=1.0,
                           doc="steering-axis inclination from the vertical (caster angle)")
+    k_heave: float = param("N/m", 0.0, doc="vertical stiffness of the body on its wheels "
+                           "(suspensions in series with the tyres, both wheels)")
+    c_heave: float = param("N s/m", 0.0, lo_open=False, doc="vertical damping of the body on "
+                           "its wheels (both suspensions)")
 
     @property
     def a(self) -> float:

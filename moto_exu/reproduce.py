@@ -5,8 +5,10 @@ Stages (each cached by a hash of its inputs; ``force`` recomputes):
    (warm-started on the same mesh); the reference result is the manoeuvre of every later stage;
 2. inplane: the Exudyn engine for the reference and the three design variants, the
    hand-written engine for the reference, and the comparison of the two engines;
-3. figures and the Rerun recording;
-4. report.md: point by point against the paper, every claim with its number.
+3. road: beyond the paper, the full Mugello lap on its 3D road (``mugello_3d``) against its
+   level twin (moto_exu.road_study), with the in-plane analysis over both;
+4. figures and the Rerun recording;
+5. report.md: point by point against the paper, every claim with its number.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from moto_exu.report import PAPER_LAP_S
 from moto_exu.sweep.spec import digest
 
 VARIANTS = ("reference", "anti-dive", "progressive", "pinion-down")
+ROAD_TRACK = "mugello_3d"  # the 3D stage's track: the full lap, periodic
+ROAD_QUICK = (430.0, 1330.0)  # m, the quick run's open part: the paper's San Donato to Poggio Secco
 
 
 def _log(msg: str, t0: float) -> None:
@@ -101,6 +105,78 @@ def stage_inplane(out: Path, man_dir: Path, quick: bool, force: bool, t0: float)
     return results
 
 
+def _track_key(track) -> str:
+    """SHA-256 of a track's node data (curvature, widths, the road at the nodes)."""
+    import hashlib
+
+    import numpy as np
+
+    s = track.s_nodes
+    road = track.road(s) if getattr(track, "is_3d", False) else {}
+    arrays = [s, track.kappa_nodes, track.width_left_nodes, track.width_right_nodes,
+              *(np.asarray(road[k]) for k in sorted(road))]
+    return hashlib.sha256(b"".join(np.ascontiguousarray(a, float).tobytes()
+                                   for a in arrays)).hexdigest()
+
+
+def _road_problem(quick: bool):
+    """(3D track, its level twin, settings) of the road stage."""
+    from moto_exu.manoeuvre.problem import ManoeuvreSettings
+    from moto_exu.road_study import level_twin
+    from moto_exu.track import load_track
+
+    track = load_track(ROAD_TRACK)
+    if quick:
+        track = track.segment(*ROAD_QUICK)
+        settings = ManoeuvreSettings(mode="open", u0=70.0, mesh_step=8.0)
+    else:
+        settings = ManoeuvreSettings(mode="lap")
+    return track, level_twin(track), settings
+
+
+def stage_road(out: Path, quick: bool, force: bool, t0: float) -> dict:
+    """The 3D road against its level twin: both manoeuvres, then Exudyn over both and the
+    hand-written engine over the 3D one; returns the results by name."""
+    from moto_exu.inplane.engines import simulate
+    from moto_exu.inplane.result import InplaneResult
+    from moto_exu.manoeuvre.problem import model_fingerprint
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+    from moto_exu.manoeuvre.solver import ManoeuvreProblem
+    from moto_exu.params import load_bike
+
+    bike = load_bike("aprilia_250_1998")
+    track, level, settings = _road_problem(quick)
+    d = out / "road"
+    key = digest((_track_key(track), bike.identity(), settings.to_dict(), __version__,
+                  model_fingerprint()))
+    names = {"road": track, "level": level}
+    if _cached(d, key, force):
+        _log("road: reused (inputs unchanged)", t0)
+    else:
+        times = {}
+        for name, tr in names.items():
+            t1 = time.perf_counter()
+            res = ManoeuvreProblem(tr, settings).solve(bike)
+            res.save(d / name)
+            times[name] = time.perf_counter() - t1
+            _log(f"road: {tr.name} {settings.mode} {res.lap_time:.3f} s "
+                 f"({res.meta['iterations']} iterations, {times[name]:.1f} s)", t0)
+        for engine, name in (("exudyn", "road"), ("exudyn", "level"), ("handwritten", "road")):
+            t1 = time.perf_counter()
+            man = ManoeuvreResult.load(d / name)
+            simulate(bike, man, engine=engine, variant="reference").save(
+                d / f"inplane-{engine}-{name}")
+            times[f"inplane-{engine}-{name}"] = time.perf_counter() - t1
+            _log(f"road: in-plane {engine} on {name} in {times[f'inplane-{engine}-{name}']:.1f}"
+                 " s", t0)
+        _mark(d, key, wall_s=times)
+    results = {name: ManoeuvreResult.load(d / name) for name in names}
+    results.update({f"inplane-{e}-{n}": InplaneResult.load(d / f"inplane-{e}-{n}")
+                    for e, n in (("exudyn", "road"), ("exudyn", "level"),
+                                 ("handwritten", "road"))})
+    return results
+
+
 def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     """Run every stage into ``out``; returns the exit status (0 when all succeeded)."""
     t0 = time.perf_counter()
@@ -121,6 +197,10 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     t1 = time.perf_counter()
     inplane = stage_inplane(out, man_dir, quick, force, t0)
     timings["in-plane (Exudyn variants + hand-written)"] = time.perf_counter() - t1
+
+    t1 = time.perf_counter()
+    road = stage_road(out, quick, force, t0)
+    timings["3D road (Mugello lap, 3D and level, in-plane)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
     from moto_exu.inplane.engines import validation_tolerances

@@ -3,7 +3,8 @@
 Table 2 changes only the named parameter (paper-guide section 4), so case 4 (m -10 %) keeps
 every inertia: roll, pitch, yaw, Ixz, the wheels' spin inertias and Ie. This script re-solves
 the reference lap warm from a finished sweep's reference with m -10 % and, in turn, the
-inertias scaled with it, then the air density (drag and lift), the rider's force-rate reference
+inertias scaled with it, then the heave's stiffness and damping (the same suspension frequency
+and damping ratio), the air density (drag and lift), the rider's force-rate reference
 and last the power and thrust limits: the last variant scales every parameter that carries a
 mass dimension, so its motion, and lap time, must equal the reference's. It prints each
 lap-time change split over the reference's phases.
@@ -26,17 +27,20 @@ BODY = ("gross.Ix", "gross.Iy", "gross.Iz", "gross.Ixz")
 WHEELS = ("gross.Iw_f", "gross.Iw_r", "gross.Ie")  # wheels first: they are part of Ie
 AIR = ("gross.rho",)  # drag and lift: rho CdA, rho CzA are masses per metre
 ENGINE = ("gross.P_max", "gross.S_max")
+HEAVE = ("gross.k_heave", "gross.c_heave")  # the body's vertical stiffness and damping
 RIDER = ("rider.force_rate_ref",)
 VARIANTS = {
     "m -10 % (Table 2 case 4)": (),
     "m -10 %, body inertias -10 %": BODY,
     "m -10 %, wheel inertias and Ie -10 %": WHEELS,
     "m -10 %, every inertia -10 %": BODY + WHEELS,
-    "m -10 %, every inertia and the air density -10 %": BODY + WHEELS + AIR,
-    "m -10 %, every inertia, air and the rider's force rate -10 %": BODY + WHEELS + AIR + RIDER,
+    "m -10 %, every inertia and the heave's stiffness and damping -10 %": BODY + WHEELS + HEAVE,
+    "m -10 %, every inertia, heave and the air density -10 %": BODY + WHEELS + HEAVE + AIR,
+    "m -10 %, every inertia, heave, air and the rider's force rate -10 %": BODY + WHEELS
+    + HEAVE + AIR + RIDER,
     # every parameter with a mass dimension: the same motion, so no change (a check)
-    "every mass-dimension parameter -10 % (power and thrust too)": BODY + WHEELS + AIR + RIDER
-    + ENGINE,
+    "every mass-dimension parameter -10 % (power and thrust too)": BODY + WHEELS + HEAVE + AIR
+    + RIDER + ENGINE,
 }
 
 

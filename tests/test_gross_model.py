@@ -37,6 +37,20 @@ def steady_state(g, u, ay, phi):
     return np.array([x[k] for k in STATES])
 
 
+def steady_heave(bike, x):
+    """The state ``x`` with its heave where zeta'' = 0 (zeta' = 0): the suspensions at rest
+    under the steady load (the heave equation is linear in zeta)."""
+    i, j = STATES.index("zeta"), STATES.index("zeta_dot")
+    x = np.array(x, float)
+    x[j] = 0.0
+
+    def zdd(z):
+        x[i] = z
+        return np.array(MODEL.f(x, np.zeros(3), param_vector(bike.gross))).ravel()[j]
+    x[i] = brentq(zdd, -0.5, 0.5, xtol=1e-15)
+    return x
+
+
 def accelerations(bike, x):
     xdot = np.array(MODEL.f(x, np.zeros(3), param_vector(bike.gross))).ravel()
     return xdot[[0, 1, 2, 4]]  # u', v', r', phi''
@@ -106,9 +120,8 @@ def test_power_limited_top_speed(bike):
     rolling = g.f_roll * (g.m * g.g - 0.5 * g.rho * g.CzA * u**2)
     assert g.P_max == pytest.approx((drag + rolling) * u, rel=1e-9)
     assert 70.0 < u < 78.0  # about 265 km/h (parameter-completion.md)
-    x = dict.fromkeys(STATES, 0.0)
-    x.update(u=u, Br=g.P_max / u)
-    assert accelerations(bike, np.array([x[k] for k in STATES]))[0] == pytest.approx(0, abs=1e-9)
+    x = steady_heave(bike, state(u=u, Br=g.P_max / u))  # the load m g - lift
+    assert accelerations(bike, x)[0] == pytest.approx(0, abs=1e-9)
     s = np.linspace(0.0, 8000.0, 4001)
     prof = speed_profile(g, s, np.zeros_like(s), u0=20.0)
     assert prof.u[-1] == pytest.approx(u, rel=2e-3)
@@ -212,25 +225,49 @@ def test_toroidal_slip_from_roll_rate(bike):
     assert (y["lam_r"], y["lam_f"]) == pytest.approx((g.rt * om / u, g.rt * om / u), rel=1e-12)
 
 
-def test_loads_include_the_vertical_com_acceleration(bike):
-    """N_f + N_r = m g - lift - m e (cos(phi) phi'^2 + sin(phi) phi''), with the model's
-    own phi'' (1e-9 rel)."""
+def test_load_is_the_heave_spring_and_damper(bike):
+    """N_f + N_r = m g - k_heave zeta - c_heave zeta' (1e-12 rel)."""
     g = bike.gross
-    u, phi, om = 30.0, 0.6, 1.5
-    y = outputs(bike, state(u=u, phi=phi, omega=om, Ff=400.0, Fr=600.0))
+    zeta, zeta_dot = 0.012, -0.15
+    y = outputs(bike, state(u=30.0, phi=0.6, omega=1.5, Ff=400.0, Fr=600.0, zeta=zeta,
+                            zeta_dot=zeta_dot))
+    expected = g.m * g.g - g.k_heave * zeta - g.c_heave * zeta_dot
+    assert y["Nf"] + y["Nr"] == pytest.approx(expected, rel=1e-12)
+
+
+def test_heave_follows_the_com_vertical_balance(bike):
+    """m (h_G'' + zeta'') = N + L - m g with h_G = rt + e cos(phi) the CoM's height over the
+    crown line (rigid roll), with the model's own phi'' (1e-9 rel)."""
+    g = bike.gross
+    u, phi, om, zeta = 30.0, 0.6, 1.5, 0.01
+    x = state(u=u, phi=phi, omega=om, Ff=400.0, Fr=600.0, zeta=zeta)
+    xdot = np.array(MODEL.f(x, np.zeros(3), param_vector(g))).ravel()
+    y = outputs(bike, x)
     e = g.h - g.rt
+    h_acc = -e * (np.cos(phi) * om**2 + np.sin(phi) * y["domega"])
     lift = 0.5 * g.rho * g.CzA * u**2
-    expected = g.m * g.g - lift - g.m * e * (np.cos(phi) * om**2 + np.sin(phi) * y["domega"])
-    assert y["Nf"] + y["Nr"] == pytest.approx(expected, rel=1e-9)
+    expected = (y["Nf"] + y["Nr"] + lift - g.m * g.g) / g.m - h_acc
+    assert xdot[STATES.index("zeta_dot")] == pytest.approx(expected, rel=1e-9)
 
 
-def test_released_lean_rolls_like_a_rod_on_a_frictionless_floor(bike):
-    """At rest in a lean with no tyre forces and phi' = 0, the CoM moves only vertically:
-    (Ix + m e^2 sin^2(phi)) phi'' = m g e sin(phi) (Ie, Ixz, aero, rolling off; 1e-9 rel).
-    Without the vertical CoM acceleration in the load the inertia would be Ix alone."""
+def test_released_lean_first_rolls_on_the_static_load(bike):
+    """At rest in a lean, no tyre forces, phi' = 0 and the springs at their static length:
+    the suspensions carry m g until they move, so Ix phi'' = m g e sin(phi) (Ie, Ixz, aero,
+    rolling off; 1e-9 rel); a rigid contact would give (Ix + m e^2 sin^2 phi) instead."""
     b = no_aero(bike, **NO_GYRO, Ixz=0.0)
     g = b.gross
     phi, e = 0.8, g.h - g.rt
     dom = accelerations(b, state(u=5.0, phi=phi))[3]
-    s = np.sin(phi)
-    assert dom == pytest.approx(g.m * g.g * e * s / (g.Ix + g.m * e**2 * s**2), rel=1e-9)
+    assert dom == pytest.approx(g.m * g.g * e * np.sin(phi) / g.Ix, rel=1e-9)
+
+
+def test_released_lean_drops_the_body_onto_its_springs(bike):
+    """At the release the body's heave takes the CoM's kinematic fall: zeta'' = e sin(phi)
+    phi'' (the load still m g; 1e-9 rel)."""
+    b = no_aero(bike, **NO_GYRO, Ixz=0.0)
+    g = b.gross
+    phi, e = 0.8, g.h - g.rt
+    x = state(u=5.0, phi=phi)
+    xdot = np.array(MODEL.f(x, np.zeros(3), param_vector(g))).ravel()
+    dom = xdot[STATES.index("omega")]
+    assert xdot[STATES.index("zeta_dot")] == pytest.approx(e * np.sin(phi) * dom, rel=1e-9)

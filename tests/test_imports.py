@@ -20,7 +20,7 @@ FLOORS = (
     ("moto_exu.schema", "moto_exu._version", "moto_exu.columns", "moto_exu.bikes"),
     ("moto_exu.track", "moto_exu.inplane.parameters", "moto_exu.params", "moto_exu.canonical"),
     ("moto_exu.manoeuvre",),
-    ("moto_exu.inplane", "moto_exu.sweep", "moto_exu.telemetry"),
+    ("moto_exu.inplane", "moto_exu.sweep", "moto_exu.telemetry", "moto_exu.road_study"),
     ("moto_exu.viz",),
     ("moto_exu",),  # the public API, moto_exu/__init__.py
     ("moto_exu.report", "moto_exu.reproduce", "moto_exu.cli"),

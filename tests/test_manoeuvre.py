@@ -194,12 +194,14 @@ def test_mesh_convergence_under_a_millisecond(bike, solved):
 
 MASS_DIMENSION = ("gross.m", "gross.Ix", "gross.Iy", "gross.Iz", "gross.Ixz", "gross.Iw_f",
                   "gross.Iw_r", "gross.Ie", "gross.rho", "gross.P_max", "gross.S_max",
+                  "gross.k_heave", "gross.c_heave",
                   "rider.force_rate_ref")  # wheels before Ie: they are part of it
 
 
 def test_scaling_every_mass_dimension_keeps_the_lap_time(bike, solved):
     """Dimensional homogeneity: every parameter with a mass dimension times 0.9 (mass,
-    inertias, Ie, air density, power, thrust, the rider's force rate) leaves the motion and so
+    inertias, Ie, air density, power, thrust, heave stiffness and damping, the rider's force
+    rate) leaves the motion and so
     the lap time unchanged; the warm solve finds it to 1e-5 s (IPOPT tolerance)."""
     prob, ref = solved
     scaled = bike

@@ -30,6 +30,20 @@ def state(**values):
     return np.array([x[k] for k in STATES])
 
 
+def steady_heave(bike, x, road):
+    """The state ``x`` with its heave where zeta'' = 0 (zeta' = 0) on ``road``: the
+    suspensions at rest under the steady load (linear in zeta)."""
+    i, j = STATES.index("zeta"), STATES.index("zeta_dot")
+    x = np.array(x, float)
+    x[j] = 0.0
+
+    def zdd(z):
+        x[i] = z
+        return evaluate(bike, x, road)[0][j]
+    x[i] = brentq(zdd, -0.5, 0.5, xtol=1e-15)
+    return x
+
+
 def evaluate(bike, x, road, c=None):
     """(xdot, named outputs) of the model on ``road`` (model.ROAD order)."""
     c = np.zeros(3) if c is None else c
@@ -54,7 +68,7 @@ def banked_turn(bike, u=30.0, A=9.0, bank=0.2):
     r = (u - np.sqrt(u**2 - 4 * es * ay)) / (2 * es)  # ay = u r - e sin(phi) r^2
     F = g.m * (ay - g.g * np.sin(bank))
     x = state(u=u, r=r, phi=phi, Ff=F * g.b / g.p, Fr=F * g.a / g.p)
-    return x, road
+    return steady_heave(bike, x, road), road
 
 
 def test_flat_road_input_is_the_2d_model(bike):
@@ -96,7 +110,8 @@ def test_banking_reduces_the_lean_relative_to_the_road(bike):
         es = e * np.sin(phi)
         r = (u - np.sqrt(u**2 - 4 * es * ay)) / (2 * es)
         F = g.m * (ay - g.g * np.sin(bank))
-        x = state(u=u, r=r, phi=phi, Ff=F * g.b / g.p, Fr=F * g.a / g.p)
+        x = steady_heave(b, state(u=u, r=r, phi=phi, Ff=F * g.b / g.p, Fr=F * g.a / g.p),
+                         road)
         return evaluate(b, x, road)[0][STATES.index("omega")]
 
     phi = brentq(roll_acc, 0.05, 1.4, xtol=1e-14)
@@ -118,17 +133,19 @@ def test_top_speed_on_a_constant_slope_is_steady(bike, slope):
     """At the power-balance speed with full power the model's u' vanishes (1e-9 m/s^2)."""
     g = bike.gross
     u = slope_top_speed(g, slope)
-    xdot, _ = evaluate(bike, state(u=u, Br=g.P_max / u), road_vector(slope, 0.0, 0.0, 0.0))
+    road = road_vector(slope, 0.0, 0.0, 0.0)
+    xdot, _ = evaluate(bike, steady_heave(bike, state(u=u, Br=g.P_max / u), road), road)
     assert xdot[0] == pytest.approx(0.0, abs=1e-9)
 
 
 @pytest.mark.parametrize("kappa_n", [-1.0 / 300.0, 1.0 / 500.0])
 def test_crest_and_dip_load_is_weight_plus_m_u2_kappa_n(bike, kappa_n):
-    """Upright at constant speed over a vertical curve: N = m (g + u^2 kappa_n) - lift
-    (crest kappa_n < 0 unloads, dip > 0 compresses), 1e-12 relative."""
+    """Upright at constant speed over a vertical curve, the heave at rest: N = m (g + u^2
+    kappa_n) - lift (crest kappa_n < 0 unloads, dip > 0 compresses), 1e-12 relative."""
     g = bike.gross
     u = 40.0
-    _, y = evaluate(bike, state(u=u), road_vector(0.0, 0.0, kappa_n, 0.0))
+    road = road_vector(0.0, 0.0, kappa_n, 0.0)
+    _, y = evaluate(bike, steady_heave(bike, state(u=u), road), road)
     lift = 0.5 * g.rho * g.CzA * u**2
     assert y["Nf"] + y["Nr"] == pytest.approx(g.m * (g.g + u**2 * kappa_n) - lift, rel=1e-12)
 

@@ -5,7 +5,9 @@ centres at height ``rt``. Axes and signs (SAE, as the paper's figures): x forwar
 z down; roll ``phi`` > 0 leans right, yaw rate ``r`` > 0 turns right, lateral forces > 0 push
 right, longitudinal forces > 0 drive forward. The derivation is in docs/model.md.
 
-States (time domain): u, v, r, phi, omega (= phi'), Ff, Fr, Bf, Br, delta. ``Bf``, ``Br`` are
+States (time domain): u, v, r, phi, omega (= phi'), Ff, Fr, Bf, Br, delta, zeta, zeta_dot.
+``zeta`` is the body's heave on its suspensions and tyres (m, > 0 extended, 0 at the static
+load m g), so the tyre load is ``m g - k_heave zeta - c_heave zeta'``. ``Bf``, ``Br`` are
 the rim forces (drive or brake torque on the wheel over its rolling radius, N); the ground
 forces are ``S = B - (I_w/R^2) u'`` (the wheels' spin inertia). ``delta`` is the kinematic
 steering angle in the road plane; the handlebar angle about the steering axis is the output
@@ -30,7 +32,7 @@ import numpy as np
 
 from moto_exu.params import GrossParameters
 
-STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Bf", "Br", "delta")
+STATES = ("u", "v", "r", "phi", "omega", "Ff", "Fr", "Bf", "Br", "delta", "zeta", "zeta_dot")
 CONTROLS = ("jdelta", "jBf", "jBr")
 PARAMS = tuple(f.name for f in fields(GrossParameters))
 ACCELERATIONS = ("du", "dv", "dr", "domega")  # u', v', r', phi''
@@ -76,6 +78,8 @@ class Scales:
     jerk: float = 1.7e4  # N/s: a full-weight force change in 0.1 s
     steer: float = 0.05  # rad
     steer_rate: float = 0.5  # rad/s
+    heave: float = 0.02  # m
+    heave_rate: float = 0.2  # m/s
 
 
 class GrossMotion:
@@ -114,10 +118,8 @@ class GrossMotion:
         s, c = ca.sin(phi), ca.cos(phi)
         H = P["rt"] + e * c
         drag = 0.5 * P["rho"] * P["CdA"] * u**2
-        # total load: road-normal weight + m u^2 kappa_n (dips) - lift + m a_G(up);
-        # a_G(up) = -e (c phi'^2 + s phi''), the CoM's acceleration up the road normal
-        n_tot = (m * (P["g"] * R["gz"] + u**2 * R["kappa_n"]) - 0.5 * P["rho"] * P["CzA"] * u**2
-                 - m * e * (c * om**2 + s * dom))
+        # total tyre load: the suspensions' and tyres' force on the body in heave
+        n_tot = m * P["g"] - P["k_heave"] * X["zeta"] - P["c_heave"] * X["zeta_dot"]
         Sf = X["Bf"] - P["Iw_f"] / P["R_f"] ** 2 * du  # ground force = rim force - spin-up
         Sr = X["Br"] - P["Iw_r"] / P["R_r"] ** 2 * du
         # front tyre forces act in the steered wheel's frame (ground steer angle delta)
@@ -138,8 +140,13 @@ class GrossMotion:
         spin = (P["Iw_f"] / P["R_f"] + P["Iw_r"] / P["R_r"]) * du
         transfer = (H * (Sx - drag) + drag * P["h_aero"] - spin) / P["p"]
         nf = n_tot * b / P["p"] - transfer
+        # heave along the road normal (up): m (u^2 kappa_n + h_G'' + zeta'') = N + L - m g gz,
+        # with the CoM's height over the crown line h_G = rt + e cos(phi) (rigid roll)
+        lift = 0.5 * P["rho"] * P["CzA"] * u**2
+        h_acc = -e * (c * om**2 + s * dom)
+        dzeta_dot = ((n_tot + lift - m * P["g"] * R["gz"]) / m - u**2 * R["kappa_n"] - h_acc)
         forces = {"Sf": Sf, "Sr": Sr, "Nf": nf, "Nr": n_tot - nf, "Sx": Sx, "Fyf": Fyf,
-                  "drag": drag, "H": H}
+                  "drag": drag, "H": H, "dzeta_dot": dzeta_dot}
         return res, forces
 
     def _build(self):
@@ -160,7 +167,7 @@ class GrossMotion:
         dFr = u / P["sigma_r"] * ((P["C1_r"] * lam_r + P["C2_r"] * phi) * F["Nr"] - Fr)
         dFf = u / P["sigma_f"] * ((P["C1_f"] * lam_f + P["C2_f"] * phi) * F["Nf"] - Ff)
         xdot = ca.vertcat(acc[0], acc[1], acc[2], om, acc[3], dFf, dFr, C["jBf"], C["jBr"],
-                          C["jdelta"])
+                          C["jdelta"], X["zeta_dot"], F["dzeta_dot"])
         m = P["m"]
         out = {"Nf": F["Nf"], "Nr": F["Nr"], "Sf": F["Sf"], "Sr": F["Sr"], "jFf": dFf,
                # CoM accelerations in the road plane, m/s^2 (gravity's components included)

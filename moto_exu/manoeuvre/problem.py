@@ -83,7 +83,8 @@ def model_fingerprint() -> str:
 def _scales(sc: Scales) -> tuple[np.ndarray, np.ndarray]:
     xs = {"u": sc.u, "v": sc.v, "r": sc.r, "phi": sc.phi, "omega": sc.omega,
           "Ff": sc.force, "Fr": sc.force, "Bf": sc.force, "Br": sc.force,
-          "delta": sc.steer, "n": 5.0, "alpha": 0.1, "t": 30.0}
+          "delta": sc.steer, "zeta": sc.heave, "zeta_dot": sc.heave_rate, "n": 5.0,
+          "alpha": 0.1, "t": 30.0}
     cs = {"jdelta": sc.steer_rate, "jBf": sc.jerk, "jBr": sc.jerk}
     return np.array([xs[k] for k in OCP_STATES]), np.array([cs[k] for k in CONTROLS])
 
@@ -236,7 +237,10 @@ def _boundary(settings, x0, xN, P, sc_x):
         return g, np.zeros(g.numel()), np.zeros(g.numel())
     init = [(x0[i["u"]] - P["u0"]) / sc_x[i["u"]], (x0[i["n"]] + P["n0"]) / sc_x[i["n"]]]
     straight = ("v", "r", "phi", "omega", "Ff", "Fr", "delta", "alpha")
-    init += [x0[i[k]] / sc_x[i[k]] for k in straight + ("t",)]
+    init += [x0[i[k]] / sc_x[i[k]] for k in straight + ("t", "zeta_dot")]
+    # the heave at rest on its springs at u0: k zeta = lift (the loads' consistent start)
+    lift0 = 0.5 * P["rho"] * P["CzA"] * P["u0"] ** 2
+    init.append((P["k_heave"] * x0[i["zeta"]] - lift0) / (P["k_heave"] * sc_x[i["zeta"]]))
     final = [xN[i[k]] / sc_x[i[k]] for k in straight]
     g = ca.vertcat(*init, *final)
     return g, np.zeros(g.numel()), np.zeros(g.numel())

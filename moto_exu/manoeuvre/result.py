@@ -17,6 +17,7 @@ from moto_exu.columns import ColumnResult
 COLUMNS = {
     "s": "m", "t": "s", "x": "m", "y": "m", "psi": "rad", "n": "m", "alpha": "rad",
     "u": "m/s", "v": "m/s", "r": "rad/s", "phi": "rad", "omega": "rad/s", "delta": "rad",
+    "zeta": "m", "zeta_dot": "m/s",
     "steer": "rad", "Ff": "N", "Fr": "N", "Bf": "N", "Br": "N", "Sf": "N", "Sr": "N",
     "Nf": "N", "Nr": "N", "ax": "m/s^2", "ay": "m/s^2", "jFf": "N/s", "jBf": "N/s",
     "jBr": "N/s", "jdelta": "rad/s",

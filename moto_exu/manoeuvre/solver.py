@@ -204,6 +204,7 @@ class ManoeuvreProblem:
              "delta": delta,
              "Bf": np.minimum(q.Sf + g.Iw_f / g.R_f**2 * q.ax, 0.0),
              "Br": q.Sr + g.Iw_r / g.R_r**2 * q.ax, "n": np.zeros_like(s),
+             "zeta": 0.5 * g.rho * g.CzA * u**2 / g.k_heave, "zeta_dot": np.zeros_like(s),
              "alpha": np.zeros_like(s), "t": q.t}
         Xm = np.vstack([X[k] for k in OCP_STATES])
         U = np.vstack([np.gradient(X[k], s)[1:] * u[1:] for k in ("delta", "Bf", "Br")])
