@@ -47,8 +47,35 @@ def _table(rows) -> str:
     return "\n".join(lines)
 
 
+def road_section(road: dict, bike) -> str:
+    """The report's 3D road section from the road stage's results (``reproduce.stage_road``)."""
+    from moto_exu.inplane.engines import engine_differences, validation_tolerances
+    from moto_exu.road_study import crest_markdown, markdown
+
+    r3, lv = road["road"], road["level"]
+    tol = validation_tolerances(bike)
+    diff = engine_differences(road["inplane-exudyn-road"], road["inplane-handwritten-road"])
+    agree = "; ".join(f"{k} {v:.3g} (tolerance {tol[k]:.3g}, {_met(v <= tol[k])})"
+                      for k, v in diff.items())
+    mode = r3.meta["settings"]["mode"]
+    return f"""## Beyond the paper: the full Mugello lap on its 3D road
+
+`{r3.meta['track']['name']}` ({r3.meta['track']['length_m']:.0f} m, {mode}; fastest-lap's
+3D Mugello, MIT) against its level twin: the same arc length, road-plane curvature and widths
+without slope, bank and normal curvature (moto_exu/road_study.py), so the difference is what
+gravity's road-frame components and the vertical curvature's load are worth (docs/model.md).
+
+{markdown(r3, lv)}
+The suspensions over the sharpest crests (Exudyn engine, the apparent gravity from each
+manoeuvre; smallest stroke within 25 m, > 0 compression):
+
+{crest_markdown(r3, road["inplane-exudyn-road"], road["inplane-exudyn-level"])}
+The two in-plane engines on the 3D lap: {agree}.
+"""
+
+
 def write_report(out: Path, man, outcome, inplane: dict, agreement: dict, timings: dict,
-                 bike) -> Path:
+                 bike, road: dict | None = None) -> Path:
     """Write ``out/report.md`` from the results' own numbers."""
     from moto_exu.inplane.engines import validation_tolerances
     from moto_exu.sweep import markdown_table
@@ -120,6 +147,7 @@ acceleration above 0.2 g after D; variant effects compare peaks over every braki
 
 {chr(10).join(agree)}
 
+{road_section(road, bike) if road else ""}
 ## Run times (this machine)
 
 | stage | wall time |
@@ -130,8 +158,8 @@ Where the project differs from the paper: the closure of the simple circuit is o
 one free dimension calibrated to the paper's lap time; the parameters the paper does not give
 are completed (moto_exu/bikes/aprilia_250_1998.toml, with sources), the rider's bandwidth among
 them (calibrated once on Fig. 6, docs/model.md); the gross-motion model is derived in
-docs/model.md (rim forces with wheel spin inertia, handlebar steering, toroidal slip, the CoM's
-vertical acceleration in the loads).
+docs/model.md (rim forces with wheel spin inertia, handlebar steering, toroidal slip, the
+loads through the body's heave on its suspensions).
 """
     path = out / "report.md"
     path.write_text(text)

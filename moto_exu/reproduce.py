@@ -211,6 +211,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
         plot_engine_comparison,
         plot_inplane,
         plot_manoeuvre,
+        plot_road_comparison,
         record_manoeuvre,
     )
 
@@ -226,7 +227,11 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     figs += list(plot_engine_comparison(
         inplane["exudyn-reference"], inplane["handwritten-reference"], out / "figures",
         validation_tolerances(bike)))
+    figs += list(plot_road_comparison(road["road"], road["level"], out / "figures"))
     rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
+    road_track = _road_problem(quick)[0]
+    record_manoeuvre(road["road"], road_track, out / "road" / "road_3d.rrd",
+                     inplane={"reference": road["inplane-exudyn-road"]})
     timings["figures + recording"] = time.perf_counter() - t1
     _log(f"figures: {len(figs)} files; recording {rrd}", t0)
 
@@ -236,7 +241,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     agreement = engine_differences(inplane["exudyn-reference"],
                                    inplane["handwritten-reference"])
     timings["total"] = time.perf_counter() - t0
-    report = write_report(out, man, outcome, inplane, agreement, timings, bike)
+    report = write_report(out, man, outcome, inplane, agreement, timings, bike, road)
     _log(f"report: {report}", t0)
     print(f"lap time {man.lap_time:.3f} s (paper {PAPER_LAP_S} s); "
           f"sweep {outcome.summary()}; engines agree: "

@@ -121,3 +121,39 @@ def markdown(road, level, spacing: float = SECTOR_M) -> str:
                      f"{np.degrees(x.slope_mean):+.2f} | {np.degrees(x.bank_max):.2f} | "
                      f"{crest} | {x.load_min:.2f} | {x.load_min_level:.2f} |")
     return "\n".join(lines) + "\n"
+
+
+CREST_COUNT = 3  # the sharpest crests compared in the in-plane analysis
+
+
+def crests(road, count: int = CREST_COUNT, apart: float = 200.0) -> list[float]:
+    """Arc lengths (m) of the ``count`` sharpest crests of a 3D result (most negative normal
+    curvature), at least ``apart`` metres from each other."""
+    order = np.argsort(road.kappa_n)
+    picked: list[float] = []
+    for i in order:
+        if road.kappa_n[i] >= 0.0 or len(picked) == count:
+            break
+        if all(abs(road.s[i] - s) >= apart for s in picked):
+            picked.append(float(road.s[i]))
+    return sorted(picked)
+
+
+def strokes_at(inplane, s: float, half: float = 25.0) -> tuple[float, float]:
+    """Fork and rear strokes (m, > 0 compression) of an in-plane result, their smallest values
+    within ``half`` metres of arc length s: how far the suspensions extend over a crest."""
+    m = np.abs(inplane.s - s) <= half
+    return float(np.min(inplane.stroke_f[m])), float(np.min(inplane.stroke_r[m]))
+
+
+def crest_markdown(road, inplane_road, inplane_level) -> str:
+    """The suspensions over the sharpest crests, 3D road against its level twin (Exudyn)."""
+    lines = ["| crest at (m) | radius (m) | speed (m/s) | fork stroke min, 3D / level (mm) | "
+             "rear stroke min, 3D / level (mm) |", "|---|---|---|---|---|"]
+    for s in crests(road):
+        i = int(np.argmin(np.abs(road.s - s)))
+        f3, r3 = strokes_at(inplane_road, s)
+        fl, rl = strokes_at(inplane_level, s)
+        lines.append(f"| {s:.0f} | {-1.0 / road.kappa_n[i]:.0f} | {road.u[i]:.1f} | "
+                     f"{1e3 * f3:.1f} / {1e3 * fl:.1f} | {1e3 * r3:.1f} / {1e3 * rl:.1f} |")
+    return "\n".join(lines) + "\n"

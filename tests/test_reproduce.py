@@ -22,7 +22,10 @@ def test_every_artefact_exists(run):
     for rel in ("manoeuvre/manoeuvre.csv", "manoeuvre/manoeuvre.json", "table2/table.csv",
                 "table2/table.md", "table2/bars.png", "inplane/stage.json",
                 "inplane/exudyn-reference/inplane.csv",
-                "inplane/handwritten-reference/inplane.csv", "moto_exu.rrd", "report.md"):
+                "inplane/handwritten-reference/inplane.csv", "moto_exu.rrd", "report.md",
+                "road/road/manoeuvre.csv", "road/level/manoeuvre.csv",
+                "road/inplane-exudyn-road/inplane.csv", "road/road_3d.rrd",
+                "figures/road_3d_vs_level.png"):
         assert (run / rel).is_file(), rel
     figs = {p.stem for p in (run / "figures").glob("*.png")}
     assert {"fig2_path", "fig3_speed", "fig4_roll", "fig5_longitudinal_forces",
@@ -50,3 +53,11 @@ def test_report_numbers_equal_result_files(run):
 def test_second_run_reuses_stages(run, capsys):
     assert main(["reproduce", "--quick", "--out", str(run)]) == 0
     assert "reused" in capsys.readouterr().err
+
+
+def test_report_road_numbers_equal_result_files(run):
+    """The 3D road section's lap times are the road stage's result files'."""
+    report = (run / "report.md").read_text()
+    road = ManoeuvreResult.load(run / "road" / "road")
+    level = ManoeuvreResult.load(run / "road" / "level")
+    assert f"| lap time (s) | {road.lap_time:.3f} | {level.lap_time:.3f} |" in report

@@ -8,9 +8,10 @@ from moto_exu.viz.figures import (
     plot_engine_comparison,
     plot_inplane,
     plot_manoeuvre,
+    plot_road_comparison,
     plot_telemetry,
 )
 from moto_exu.viz.recording import record_inplane, record_manoeuvre
 
 __all__ = ["SavedFigures", "plot_engine_comparison", "plot_inplane", "plot_manoeuvre",
-           "plot_telemetry", "record_inplane", "record_manoeuvre"]
+           "plot_road_comparison", "plot_telemetry", "record_inplane", "record_manoeuvre"]

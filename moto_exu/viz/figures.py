@@ -329,6 +329,36 @@ def engine_comparison(exudyn, handwritten, tolerances: dict | None = None):
     return fig
 
 
+# ---------------------------------------------------------------- 3D road
+
+def road_comparison(road, level):
+    """A lap on its 3D road against its level twin over arc length: speeds, the running time
+    difference (3D minus level, > 0: the 3D road is behind) and the road's elevation."""
+    fig, (a, b, c) = plt.subplots(3, 1, figsize=(11.0, 8.0), sharex=True, layout="constrained",
+                                  height_ratios=(3, 2, 2))
+    a.plot(level.s, level.u, color="0.6", lw=1.4, label=f"level twin, {level.lap_time:.3f} s")
+    a.plot(road.s, road.u, "k", lw=0.8, label=f"3D road, {road.lap_time:.3f} s")
+    a.set_ylabel("speed [m/s]")
+    a.legend(fontsize=8, loc="lower right")
+    s = road.s
+    dt = road.t - np.interp(s, level.s, level.t)
+    b.plot(s, 1e3 * dt, color="tab:blue", lw=0.9)
+    b.axhline(0.0, color="0.5", lw=0.5)
+    b.set_ylabel("time 3D - level [ms]")
+    c.plot(s, road.z, color="tab:brown", lw=0.9)
+    c.set_ylabel("elevation z [m]")
+    c.set_xlabel("arc length s [m]")
+    for x in (a, b, c):
+        x.grid(True, lw=0.3)
+    fig.suptitle(f"{road.meta['track']['name']}: the 3D road against its level twin")
+    return fig
+
+
+def plot_road_comparison(road, level, out_dir) -> SavedFigures:
+    """Write ``road_3d_vs_level`` (see :func:`road_comparison`) into ``out_dir``."""
+    return save_figures({"road_3d_vs_level": road_comparison(road, level)}, out_dir, close=True)
+
+
 # ---------------------------------------------------------------- saving
 
 def save_figures(figures: dict, out_dir, formats=FORMATS, close: bool = False) -> SavedFigures:
