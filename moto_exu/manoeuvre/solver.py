@@ -272,8 +272,11 @@ class ManoeuvreProblem:
         tr = self.track
         psi_c = tr.heading(s)
         n_iso = -A["n"]
-        A["x"] = tr.x(s) - n_iso * np.sin(psi_c)
-        A["y"] = tr.y(s) + n_iso * np.cos(psi_c)
+        if is_3d(tr):  # n runs along the banked road's lateral axis
+            A["x"], A["y"], _ = tr.surface_point(s, n_iso)
+        else:
+            A["x"] = tr.x(s) - n_iso * np.sin(psi_c)
+            A["y"] = tr.y(s) + n_iso * np.cos(psi_c)
         A["psi"] = psi_c - A["alpha"]
         A["kappa"] = tr.curvature(s)
         A["w_left"], A["w_right"] = tr.width_left(s), tr.width_right(s)
