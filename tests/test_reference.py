@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow
 # Rows the honest model misses, with the measured reason (tracks/README.md, docs/table2.md).
 KNOWN_MISSES = {
     "reference lap": "the closure family (straight, sweeper, straight) inside Fig. 2's "
-                     "footprint is at its 1 m bound: 35.967 s, 1.14 % over",
+                     "footprint is at its 1 m bound: 35.972 s, 1.16 % over",
     "roll at 850 m (upright for G)": "with the shortest closure the sweeper starts 11 m "
                                      "after 900 m: the motorcycle leans into it by 850 m",
 }
@@ -53,9 +53,10 @@ CASES = [v.label for v in load_spec("table2").variations]
 # Measured on the reference lap (docs/table2.md); goals of the reference-problem issue that
 # honest modelling leaves short, kept as strict xfails so a change that meets one is seen.
 SIGN_MISSES = {
-    "4: m -10%": "+43 ms against -187 ms: the wheels' spin inertias and Ie, held by Table 2, "
-                 "cost the lighter motorcycle 43 ms (scripts/table2_mass_case.py)",
-    "7: C2_r +10%": "-1.9 ms against +8 ms: the understeer loss (+5.7 ms in cornering) is "
+    "4: m -10%": "+43 ms against -187 ms: the air and the wheels' spin inertias, held by "
+                 "Table 2, cost the lighter motorcycle more than its power gains "
+                 "(scripts/table2_mass_case.py)",
+    "7: C2_r +10%": "-2.2 ms against +8 ms: the understeer loss (+4.9 ms in cornering) is "
                     "outweighed in braking; the rider's J does rise (+14 ms)",
 }
 
@@ -66,7 +67,7 @@ def test_table2_sign(comparison, case):
     assert comparison[case]["same_sign"], comparison[case]
 
 
-@pytest.mark.xfail(strict=True, reason="4/8 within a factor 2: h 4.7x, C1_r 0.41x and the "
+@pytest.mark.xfail(strict=True, reason="4/8 within a factor 2: h 4.3x, C1_r 0.41x and the "
                    "two opposite signs (docs/table2.md)")
 def test_table2_magnitudes_within_a_factor_two(comparison):
     """At least 6 of the 8 magnitudes within a factor 2 of the paper's (sweep.report.FACTOR)."""
@@ -74,7 +75,7 @@ def test_table2_magnitudes_within_a_factor_two(comparison):
     assert len(within) >= 6, {c: round(r["ratio"], 2) for c, r in comparison.items()}
 
 
-@pytest.mark.xfail(strict=True, reason="the wheelbase has the largest effect (-85 ms); the "
+@pytest.mark.xfail(strict=True, reason="the wheelbase has the largest effect (-87 ms); the "
                    "mass case has the opposite sign (docs/table2.md)")
 def test_table2_mass_has_the_largest_effect(comparison):
     top = min(comparison.values(), key=lambda r: r["rank"])
