@@ -10,6 +10,13 @@ whole runs of the four design variants): the numbers of docs/inplane-validation.
     .venv/bin/python scripts/bench_inplane.py [--runs 5] [--dt 0.0025] [--hand-runs 3]
     .venv/bin/python scripts/bench_inplane.py --manoeuvre out/lap --runs 3 --hand-runs 1
     .venv/bin/python scripts/bench_inplane.py --validate
+    .venv/bin/python scripts/bench_inplane.py --manoeuvre DIR --levers --runs 3
+
+``--levers`` compares the Exudyn engine's numerical settings (LEVERS: step size, Newton
+tolerance, Jacobian policy, output interval) interleaved, one run of each per round, so that
+the other jobs on a shared machine load them alike; it prints each one's median CPU time
+(time.process_time), steps, Newton iterations, Jacobians and worst difference from one
+hand-written run as a share of the validation tolerance.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ from moto_exu.inplane.engines import (
     engine_differences,
     simulate,
     validation_manoeuvre,
+    validation_tolerances,
 )
 from moto_exu.inplane.exudyn_model import SolverOptions, simulate_exudyn
 from moto_exu.inplane.handwritten import simulate_handwritten
@@ -81,7 +89,7 @@ def validate(bike) -> None:
                                      opt=SolverOptions(dt=dt, dt_out=0.01))
             print(_line(f"{name} at 30 m/s, dt {dt * 1e3:g} ms", d))
     q0, qd0, _ = eq.trim(eq.Model.build(bike), g, 20.0)
-    bumps = ((2.0, (2.5e-3, 1.25e-3, 1e-3, SolverOptions.dt)), (0.5, (1.25e-3, 0.5e-3)))
+    bumps = ((2.0, (2.5e-3, 1.25e-3, 1e-3, 1.0 / 1200.0)), (0.5, (1.25e-3, 0.5e-3)))
     for length, dts in bumps:
         road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
         for dt in dts:
@@ -90,10 +98,50 @@ def validate(bike) -> None:
             print(_line(f"20 mm x {length:g} m bump at 20 m/s, dt {dt * 1e3:.4g} ms", d))
     man = validation_manoeuvre(bike)
     for name in ("reference", "anti-dive", "progressive", "pinion-down"):
-        for dt in (2.5e-3, SolverOptions.dt):
+        for dt in (2.5e-3, SolverOptions.dt, 1.0 / 1200.0):
             d = engine_differences(simulate_exudyn(bike, man, variant=name, dt=dt),
                                   simulate(bike, man, variant=name, engine="handwritten"))
             print(_line(f"35 s manoeuvre, {name}, dt {dt * 1e3:.4g} ms", list(d.values())))
+
+
+LEVERS = {  # name: SolverOptions keywords (the default first)
+    "default": {},
+    "dt 1/1200 s": {"dt": 1.0 / 1200.0},
+    "dt 1.25 ms": {"dt": 1.25e-3},
+    "Newton rtol 1e-5": {"newton_rtol": 1e-5},
+    "Jacobian after 1 iteration": {"jacobian_after": 1},
+    "Jacobian after 3 iterations": {"jacobian_after": 3},
+    "Jacobian every step": {"jacobian_per_step": True},
+    "output every 0.02 s": {"dt_out": 0.02},
+}
+
+
+def levers(bike, man, runs: int) -> None:
+    """Print the LEVERS' medians, interleaved (see the module docstring)."""
+    tol = validation_tolerances(bike)
+    hand = simulate_handwritten(bike, man)
+    cpu = {name: [] for name in LEVERS}
+    info = {}
+    for _ in range(runs):
+        for name, kw in LEVERS.items():
+            c0 = time.process_time()
+            res = simulate_exudyn(bike, man, opt=SolverOptions(**kw))
+            cpu[name].append(time.process_time() - c0)
+            info[name] = res
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+    print("| lever | median CPU s | runs | steps | Newton iterations | Jacobians | worst / tol |")
+    print("|---|---|---|---|---|---|---|")
+    for name, res in info.items():
+        if len(res.t) == len(hand.t):
+            d = engine_differences(res, hand)
+            worst = max((d[k] / tol[k], k) for k in d)
+            w = f"{worst[0]:.3f} ({worst[1]})"
+        else:
+            w = "(other output grid)"
+        m = res.meta
+        print(f"| {name} | {statistics.median(cpu[name]):.3f} | "
+              + " ".join(f"{c:.2f}" for c in cpu[name])
+              + f" | {m['steps']} | {m['newton_iterations']} | {m['jacobians']} | {w} |")
 
 
 def main() -> None:
@@ -104,6 +152,8 @@ def main() -> None:
     ap.add_argument("--dt", type=float, default=SolverOptions.dt, help="Exudyn time step, s")
     ap.add_argument("--validate", action="store_true", help="print the validation table")
     ap.add_argument("--manoeuvre", help="saved manoeuvre directory (default: the synthetic one)")
+    ap.add_argument("--levers", action="store_true",
+                    help="compare the Exudyn solver settings interleaved (LEVERS)")
     args = ap.parse_args()
     bike = load_bike("aprilia_250_1998")
     if args.validate:
@@ -113,6 +163,9 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; manoeuvre {man.lap_time:.1f} s")
     print(f"load average before: {os.getloadavg()[0]:.2f}")
+    if args.levers:
+        levers(bike, man, args.runs)
+        return
     opt = SolverOptions(dt=args.dt)
     med_e, cpu_e, all_e, res_e = timed(lambda: simulate_exudyn(bike, man, opt=opt), args.runs)
     print(f"exudyn (dt = {args.dt * 1e3:.4g} ms, {res_e.meta['newton_iterations']} Newton "
@@ -124,9 +177,12 @@ def main() -> None:
           + " ".join(f"{t:.2f}" for t in all_h))
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     d = engine_differences(res_e, res_h)
+    tol = validation_tolerances(bike)
+    worst = max((d[k] / tol[k], k) for k in d)
     print("worst |exudyn - handwritten|: "
           f"stroke_f {d['stroke_f'] * 1e3:.4f} mm, stroke_r {d['stroke_r'] * 1e3:.4f} mm, "
-          f"pitch {d['pitch']:.2e} rad, Nf {d['Nf']:.2f} N, Nr {d['Nr']:.2f} N")
+          f"pitch {d['pitch']:.2e} rad, Nf {d['Nf']:.2f} N, Nr {d['Nr']:.2f} N; worst "
+          f"{worst[0]:.3f} of its tolerance ({worst[1]})")
 
 
 if __name__ == "__main__":

@@ -319,10 +319,11 @@ def test_outputs_between_step_ends_are_interpolated(bike, static_loads):
     _assert_agree(diff, static_loads)
 
 
-@pytest.mark.parametrize(("length", "dt"), [(2.0, ex.SolverOptions.dt), (0.5, 0.5e-3)])
+@pytest.mark.parametrize(("length", "dt"), [(2.0, 1.0 / 1200.0), (0.5, 0.5e-3)])
 def test_bump_agrees_with_the_handwritten_engine(bike, static_loads, length, dt):
     """A 20 mm cosine bump 5 m ahead at 20 m/s. The road's bandwidth sets the step: a 2 m bump
-    (10 Hz at 20 m/s) meets the tolerances at the default 1/1200 s, a 0.5 m one (40 Hz) needs
+    (10 Hz at 20 m/s) meets the tolerances at 1/1200 s (rear load 5.6 of 9.0 N; 8.3 N at the
+    default 1 ms), a 0.5 m one (40 Hz) needs
     0.5 ms (docs/inplane-validation.md)."""
     road = fo.CosineBump(x0=5.0, length=length, height_max=0.02)
     q0, qd0, _ = eq.trim(eq.Model.build(bike), G, 20.0)

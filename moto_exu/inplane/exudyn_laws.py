@@ -7,8 +7,8 @@ Newton iterations, without calling Python. So the laws act on the state at the s
 nonlinearities (tyre lift-off, the Magic Formula, suspension stops, a progressive spring)
 included, and nothing physical is written a second time.
 
-Inputs that change from step to step (g*, the chain tension and direction, the brake demands,
-the anti-dive force, the road under each wheel) are named symbolic variables of a
+Inputs that change from step to step (g* and g_long, the chain tension and direction, the
+brake demands, the anti-dive force, the road under each wheel) are named symbolic variables of a
 :class:`StepInputs`, set once per step before Newton runs.
 """
 
@@ -43,10 +43,10 @@ STEP_INPUTS = ("g_star", "g_long", "Tc", "chain_ux", "chain_uy", "MFf", "MFr", "
 class StepInputs:
     """Named symbolic variables for the per-step inputs of the user functions.
 
-    g_star, g_long: apparent gravity normal to and along the road, m/s^2; Tc: chain tension, N; chain_ux, chain_uy: the chain's
-    direction (:func:`forces.chain_direction`); MFf, MFr: brake demands, N m; F_anti_dive:
-    anti-dive linkage force along the fork, N; h_r, dh_r, h_f, dh_f: road height (m) and
-    slope (1) under the rear and front wheel.
+    g_star, g_long: apparent gravity normal to and along the road, m/s^2; Tc: chain
+    tension, N; chain_ux, chain_uy: the chain's direction (:func:`forces.chain_direction`);
+    MFf, MFr: brake demands, N m; F_anti_dive: anti-dive linkage force along the fork, N;
+    h_r, dh_r, h_f, dh_f: road height (m) and slope (1) under the rear and front wheel.
     """
 
     def __init__(self):
@@ -73,7 +73,6 @@ class UserFunctions:
     chain_aero: object
     fork: object
     shock: object
-    gravity: object
 
 
 class Recording:
@@ -163,21 +162,27 @@ def chain_aero_function(bike: Motorcycle, ref, inp: StepInputs):
 def wheel_function(bike: Motorcycle, front: bool, ref_y: float, inp: StepInputs):
     """Generalised forces on a wheel node and its brake carrier's node (x, y, theta of each;
     the swingarm at the rear, the frame at the front): the tyre (:func:`tyre_terms`) on the
-    wheel and the brake, the shared brake couple tau at the wheel's spin relative to its
-    carrier, +tau on the wheel and -tau on the carrier. ref_y: the wheel node's reference
-    height, m.
+    wheel; the brake, the shared brake couple tau at the wheel's spin relative to its
+    carrier, +tau on the wheel and -tau on the carrier; the apparent gravity on both bodies,
+    (m g_long, -m g*) on each node (the nodes sit at the bodies' centres of mass, so it adds
+    no moment: the four bodies are the two elements' wheels and carriers). ref_y: the wheel
+    node's reference height, m.
 
-    Tyre and brake share one element because every Exudyn item costs its own bookkeeping at
-    every residual (the two brake connectors this replaces took 12 % of the solver's time on
-    a coasting run). An element's symbolic vectors hold at most 8 entries (a longer one
-    aborts Exudyn 1.13.6), so an element spans two planar nodes at most."""
-    R, v_reg, demand = ((bike.gross.R_f if front else bike.gross.R_r), bike.inplane.v_reg,
+    One element for all of these because every Exudyn item costs its own bookkeeping at
+    every residual (the two brake connectors this replaced took 12 % of the solver's time on
+    a coasting run; the four mass-proportional gravity loads 4 % on the reference
+    manoeuvre). An element's symbolic vectors hold at most 8 entries (a longer one aborts
+    Exudyn 1.13.6), so an element spans two planar nodes at most."""
+    ip = bike.inplane
+    R, v_reg, demand = ((bike.gross.R_f if front else bike.gross.R_r), ip.v_reg,
                         inp["MFf" if front else "MFr"])
+    m_w, m_c = (ip.m4, ip.m2) if front else (ip.m1, ip.m3)
+    gx, gy = inp["g_long"], inp["g_star"]
 
     def fn(mbs, t, itemIndex, q, q_t):
         S, N, M = tyre_terms(bike, front, ref_y, inp, q[1], q_t[0], q_t[1], q_t[2])
         tau = forces.brake_torque(demand, q_t[2] - q_t[5], R, v_reg, SYMBOLIC)
-        return [S, N, M + tau, _real(0.0), _real(0.0), -tau]
+        return [S + m_w * gx, N - m_w * gy, M + tau, m_c * gx, -m_c * gy, -tau]
 
     return fn
 
@@ -208,20 +213,10 @@ def shock_function(bike: Motorcycle):
     return fn
 
 
-def gravity_function(inp: StepInputs):
-    """Acceleration of the mass-proportional load, m/s^2: (g_long, -g*, 0)."""
-
-    def fn(mbs, t, loadVector):
-        return [1.0 * inp["g_long"], -inp["g_star"], 0.0 * inp["g_star"]]
-
-    return fn
-
-
-def attach(mbs, items: dict, loads, bike: Motorcycle, ref, inp: StepInputs) -> UserFunctions:
+def attach(mbs, items: dict, bike: Motorcycle, ref, inp: StepInputs) -> UserFunctions:
     """Record the user functions and set them on the model's items (names as in
-    exudyn_model: wheel_r, wheel_f, chain_aero, fork, shock) and its apparent-gravity loads
-    (``loads``: their indices); ref: reference (x, y) of the nodes (rear wheel, frame,
-    swingarm, front wheel), m."""
+    exudyn_model: wheel_r, wheel_f, chain_aero, fork, shock); ref: reference (x, y) of the
+    nodes (rear wheel, frame, swingarm, front wheel), m."""
     spring, torsion = "ObjectConnectorLinearSpringDamper", "ObjectConnectorTorsionalSpringDamper"
     generic = "ObjectGenericODE2"
     ufs = UserFunctions(
@@ -234,13 +229,9 @@ def attach(mbs, items: dict, loads, bike: Motorcycle, ref, inp: StepInputs) -> U
         fork=_record_scalar_function(mbs, fork_function(bike, inp), "springForceUserFunction",
                                      spring),
         shock=_record_scalar_function(mbs, shock_function(bike), "springTorqueUserFunction",
-                                      torsion),
-        gravity=_record_scalar_function(mbs, gravity_function(inp), "loadVectorUserFunction",
-                                        "LoadMassProportional"))
+                                      torsion))
     for name in ("wheel_r", "wheel_f", "chain_aero"):
         mbs.SetObjectParameter(items[name], "forceUserFunction", getattr(ufs, name))
     mbs.SetObjectParameter(items["fork"], "springForceUserFunction", ufs.fork)
     mbs.SetObjectParameter(items["shock"], "springTorqueUserFunction", ufs.shock)
-    for load in loads:
-        mbs.SetLoadParameter(load, "loadVectorUserFunction", ufs.gravity)
     return ufs

@@ -18,13 +18,14 @@ each load enters Exudyn:
   carrier's node (swingarm, frame), whose symbolic force user function is the shared tyre
   law (radial load with lift-off, Magic-Formula longitudinal force, rolling-resistance
   couple) at the wheel node's position and velocities plus the shared brake couple at the
-  wheel's spin relative to its carrier;
+  wheel's spin relative to its carrier (and the apparent gravity, below);
 - chain pull and aerodynamics: one ``ObjectGenericODE2`` on the rear-wheel and frame nodes
   whose symbolic user function is the chain tension along its direction (both per-step
   inputs, the direction at the configuration predicted for the step's end) and the shared
   drag and lift law of the drag centre's velocity; anti-dive: a per-step input of the
   fork's user function;
-- apparent gravity: ``LoadMassProportional`` on every body, (g_long, -g*) with g*(t) normal
+- apparent gravity: (m g_long, -m g*) on every body's node (at its centre of mass), in the
+  wheel elements (each holds a wheel and its brake carrier: the four bodies), g*(t) normal
   to the road and g_long(t) = -g sin(slope) along it, both per-step inputs.
 
 The symbolic user functions (:mod:`moto_exu.inplane.exudyn_laws`) are expression trees of the
@@ -99,7 +100,6 @@ class ExudynModel:
     ref_pos: np.ndarray  # (12,) node reference coordinates
     arm_ref: float  # rad, world angle of P2 -> G1 in the reference configuration
     items: dict[str, int] = field(default_factory=dict)
-    loads: dict[str, int] = field(default_factory=dict)
     inputs: exudyn_laws.StepInputs = field(default_factory=exudyn_laws.StepInputs)
     user_functions: exudyn_laws.UserFunctions | None = None  # kept alive with the model
 
@@ -174,18 +174,14 @@ def _add_joints_and_suspensions(m: ExudynModel, q_ref: np.ndarray, pos0: np.ndar
 
 
 def _add_tyres_and_loads(m: ExudynModel) -> None:
-    """The wheel elements (tyre and brake: wheel node and its brake carrier's node), the
-    chain-and-air element and g*."""
-    mbs, gp = m.mbs, m.bike.gross
+    """The wheel elements (tyre, brake and apparent gravity: wheel node and its brake
+    carrier's node) and the chain-and-air element."""
+    mbs = m.mbs
     z6 = np.zeros((6, 6))
     for name, wheel, carrier in (("wheel_r", 1, 3), ("wheel_f", 4, 2)):
         m.items[name] = mbs.AddObject(ei.ObjectGenericODE2(
             nodeNumbers=[m.nodes[wheel], m.nodes[carrier]], massMatrix=z6, stiffnessMatrix=z6,
             dampingMatrix=z6, forceVector=np.zeros(6)))
-    for b in BODIES:
-        mm = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=m.bodies[b]))
-        m.loads[f"gravity_{b}"] = mbs.AddLoad(ei.LoadMassProportional(
-            markerNumber=mm, loadVector=[0.0, -gp.g, 0.0]))
     m.items["chain_aero"] = mbs.AddObject(ei.ObjectGenericODE2(
         nodeNumbers=[m.nodes[1], m.nodes[2]], massMatrix=z6, stiffnessMatrix=z6,
         dampingMatrix=z6, forceVector=np.zeros(6)))
@@ -203,9 +199,8 @@ def build_model(bike: Motorcycle) -> ExudynModel:
     _add_joints_and_suspensions(m, q_ref, pos0)
     _add_tyres_and_loads(m)
     mbs.Assemble()
-    gravity = [m.loads[f"gravity_{b}"] for b in BODIES]
     ref = [(pos0[3 * k], pos0[3 * k + 1]) for k in range(4)]
-    m.user_functions = exudyn_laws.attach(mbs, m.items, gravity, bike, ref, m.inputs)
+    m.user_functions = exudyn_laws.attach(mbs, m.items, bike, ref, m.inputs)
     mbs.Assemble()
     return m
 
@@ -443,16 +438,17 @@ def static_equilibrium_exudyn(bike: Motorcycle, g_star: float) -> np.ndarray:
 class SolverOptions:
     """Numerical settings of the Exudyn run (not physics).
 
-    The default step, 1/1200 s, meets the validation tolerances against the hand-written
-    engine over every real run of the tests: the simple-circuit lap with a margin of 2.3, the
-    command line's short Mugello run (a stoppie) with 1.19 (1 ms fails there; see
-    docs/inplane-validation.md: the error is second order in dt and largest where the
-    motorcycle rattles on its stops or balances on the front wheel; 2.5 ms suffices on flat
-    ground without such events). The Newton tolerance and the Jacobian policy change no
-    validated output by more than 1 % of its tolerance (measured there).
+    The default step, 1 ms, meets the validation tolerances against the hand-written engine
+    over every real run of the tests with a margin of 2.2 or more (the reference manoeuvre's
+    rear load the tightest; Mugello T1-T3, the command line's 300 m run and the full Mugello
+    3D lap closer): docs/inplane-validation.md, "1 ms, adopted" (1/1200 s before; the error
+    is second order in dt and largest where the motorcycle rattles on its stops; 2.5 ms
+    suffices on flat ground without such events, a road feature sets its own step). The
+    Newton tolerance and the Jacobian policy change no validated output by more than 1 % of
+    its tolerance (measured there).
     """
 
-    dt: float = 1.0 / 1200.0  # s, fixed time step
+    dt: float = 1e-3  # s, fixed time step
     spectral_radius: float = 0.9  # generalized-alpha numerical damping at infinite frequency
     newton_rtol: float = 1e-6  # Newton relative tolerance
     dt_out: float = 0.01  # s, output interval
