@@ -66,8 +66,9 @@ without slope, bank and normal curvature (moto_exu/road_study.py), so the differ
 gravity's road-frame components and the vertical curvature's load are worth (docs/model.md).
 
 {markdown(r3, lv)}
-The suspensions over the sharpest crests (Exudyn engine, the apparent gravity from each
-manoeuvre; smallest stroke within 25 m, > 0 compression):
+The suspensions over the strongest crests (where u^2 kappa_n unloads the motorcycle most;
+Exudyn engine, the apparent gravity from each manoeuvre; smallest stroke within 25 m, > 0
+compression):
 
 {crest_markdown(r3, road["inplane-exudyn-road"], road["inplane-exudyn-level"])}
 The two in-plane engines on the 3D lap: {agree}.

@@ -127,12 +127,14 @@ CREST_COUNT = 3  # the sharpest crests compared in the in-plane analysis
 
 
 def crests(road, count: int = CREST_COUNT, apart: float = 200.0) -> list[float]:
-    """Arc lengths (m) of the ``count`` sharpest crests of a 3D result (most negative normal
-    curvature), at least ``apart`` metres from each other."""
-    order = np.argsort(road.kappa_n)
+    """Arc lengths (m) of the ``count`` strongest crests of a 3D result: where the road's
+    curvature unloads the motorcycle most (the most negative u^2 kappa_n), at least ``apart``
+    metres from each other."""
+    unload = road.u**2 * road.kappa_n
+    order = np.argsort(unload)
     picked: list[float] = []
     for i in order:
-        if road.kappa_n[i] >= 0.0 or len(picked) == count:
+        if unload[i] >= 0.0 or len(picked) == count:
             break
         if all(abs(road.s[i] - s) >= apart for s in picked):
             picked.append(float(road.s[i]))
@@ -147,13 +149,16 @@ def strokes_at(inplane, s: float, half: float = 25.0) -> tuple[float, float]:
 
 
 def crest_markdown(road, inplane_road, inplane_level) -> str:
-    """The suspensions over the sharpest crests, 3D road against its level twin (Exudyn)."""
-    lines = ["| crest at (m) | radius (m) | speed (m/s) | fork stroke min, 3D / level (mm) | "
-             "rear stroke min, 3D / level (mm) |", "|---|---|---|---|---|"]
+    """The suspensions over the strongest crests, 3D road against its level twin (Exudyn)."""
+    lines = ["| crest at (m) | radius (m) | speed (m/s) | unloading u^2 kappa_n (g) | "
+             "fork stroke min, 3D / level (mm) | rear stroke min, 3D / level (mm) |",
+             "|---|---|---|---|---|---|"]
     for s in crests(road):
         i = int(np.argmin(np.abs(road.s - s)))
         f3, r3 = strokes_at(inplane_road, s)
         fl, rl = strokes_at(inplane_level, s)
+        g = road.meta["bike"]["gross"]["g"]
         lines.append(f"| {s:.0f} | {-1.0 / road.kappa_n[i]:.0f} | {road.u[i]:.1f} | "
+                     f"{road.u[i] ** 2 * road.kappa_n[i] / g:+.2f} | "
                      f"{1e3 * f3:.1f} / {1e3 * fl:.1f} | {1e3 * r3:.1f} / {1e3 * rl:.1f} |")
     return "\n".join(lines) + "\n"
