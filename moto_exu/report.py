@@ -133,8 +133,8 @@ moto_exu/sweep/phases.py). Rank 1 is the largest effect.
 The mechanisms behind each disagreement, with the mass case's cause measured by re-solving
 it with the inertias, the air density, the rider's force rate and the power scaled in turn
 (`scripts/table2_mass_case.py`): docs/table2.md. In short, the paper's mechanism alone (lighter,
-same power) gains 97 ms here; the drag and lift that do not fall with the mass cost 99 ms and
-the wheels' spin inertias 45 ms.
+same power) gains 97 ms here; the drag and lift that do not fall with the mass cost 100 ms and
+the wheels' spin inertias 42 ms.
 ## In-plane analysis (Figs. 7-9, Exudyn engine)
 
 Strokes (> 0 compression) and pitch relative to the static equilibrium under g. Windows read
