@@ -336,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "their differences against the validation tolerances (exit status 1 "
                         "if one is not met)")
     s.add_argument("--dt", type=float, default=None,
-                   help="Exudyn time step in s (default 1/1200, the validated step)")
+                   help="Exudyn time step in s (default 1e-3, the validated step)")
     s.set_defaults(func=cmd_inplane)
 
     s = sub.add_parser("record", help="Rerun recording of a manoeuvre (and in-plane runs)")
