@@ -113,3 +113,18 @@ def test_same_lap_time_on_both_paths(bike):
 def test_same_lap_time_on_both_paths_on_the_mugello_part(bike):
     res = _laps(load_track("mugello_t1_t3"), ManoeuvreSettings(mode="open", u0=72.0), bike)
     assert abs(res["fast"].lap_time - res["reference"].lap_time) < 1e-3
+
+
+def test_same_lap_time_on_both_paths_on_a_periodic_lap(bike):
+    res = _laps(canonical.circle(), LAP, bike)
+    assert abs(res["fast"].lap_time - res["reference"].lap_time) < 1e-3
+
+
+def test_fast_path_options():
+    """The fast path's MUMPS: no scaling, no column permutation, AMF ordering (measured in
+    docs/numerics.md); the reference path keeps MUMPS's defaults."""
+    fast = ManoeuvreProblem(canonical.chicane(), OPEN).ipopt_defaults
+    assert {fast[k] for k in ("mumps_scaling", "mumps_permuting_scaling")} == {0}
+    assert fast["mumps_pivot_order"] == 2
+    ref = ManoeuvreProblem(canonical.chicane(), OPEN, solver="reference").ipopt_defaults
+    assert not any(k.startswith("mumps_") for k in ref)

@@ -70,8 +70,10 @@ IPOPT_DEFAULTS = {
 
 SOLVERS = ("fast", "reference")
 # The fast path's MUMPS: no scaling and no column permutation of the KKT matrix (measured in
-# docs/numerics.md: 45 instead of 74 iterations on the Mugello part, and cheaper iterations).
-FAST_IPOPT = {"mumps_permuting_scaling": 0, "mumps_scaling": 0}
+# docs/numerics.md: 45 instead of 74 iterations on the Mugello part, and cheaper iterations),
+# and the approximate minimum fill ordering (AMF) instead of MUMPS's automatic choice: the
+# same iterations, each about a quarter cheaper (docs/numerics.md).
+FAST_IPOPT = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "mumps_pivot_order": 2}
 
 
 # m: the guess's roll follows the curvature averaged over this length, so that centre-line
