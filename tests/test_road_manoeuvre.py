@@ -19,8 +19,8 @@ def bike():
 
 @pytest.fixture(scope="module")
 def flat_pair(bike):
-    """The first 300 m of the Mugello part, 2D and as a flat 3D ribbon."""
-    flat = load_track("mugello_t1_t3").segment(0.0, 300.0)
+    """The first 600 m of the Mugello part, 2D and as a flat 3D ribbon."""
+    flat = load_track("mugello_t1_t3").segment(0.0, 600.0)
     ribbon = flat.with_road(slope=0.0, bank=0.0)
     return [ManoeuvreProblem(t, SETTINGS).solve(bike) for t in (flat, ribbon)]
 

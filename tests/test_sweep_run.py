@@ -1,7 +1,10 @@
 """Sweeps on a short open track: processes vs Dask, failures, warm starts, sensitivities, resume.
 
-Track: the first 300 m of Mugello (T1 to T3) on a coarse 6 m mesh; the initial speed is fixed
-(u0) so that every parameter enters only through the motorcycle.
+Track: the first 600 m of Mugello (T1 to T3, ending at the Luco-Poggio Secco roll inversion,
+where the final upright condition is natural) on a coarse 6 m mesh; the initial speed is fixed
+(u0) so that every parameter enters only through the motorcycle. (The first 300 m end at D, the
+apex of San Donato at full lean: forced upright there, that problem has several local optima,
+19 to 79 ms apart with the heave model, so a warm and a cold solve need not agree.)
 """
 
 import csv
@@ -22,7 +25,7 @@ FAIL = Variation("fa -90% (infeasible)", "gross.fa", relative=-0.90)
 
 def short_spec(variations=TWO, sensitivity=None) -> SweepSpec:
     return SweepSpec(name="short", bike="aprilia_250_1998", track="mugello_t1_t3",
-                     segment_m=(0.0, 300.0), settings=SETTINGS, variations=variations,
+                     segment_m=(0.0, 600.0), settings=SETTINGS, variations=variations,
                      sensitivity=sensitivity)
 
 
@@ -134,3 +137,13 @@ def test_a_changed_model_invalidates_cached_cases(monkeypatch):
     before = sweep_run.case_key(spec, bike, {})
     monkeypatch.setattr(sweep_run, "model_fingerprint", lambda: "another model")
     assert sweep_run.case_key(spec, bike, {}) != before
+
+
+def test_summary_warns_when_the_reference_is_not_unique(full):
+    """A reference check beyond UNIQUE_TOL_S is reported as a warning in the summary line."""
+    import dataclasses
+
+    from moto_exu.sweep.run import UNIQUE_TOL_S
+
+    chk = dataclasses.replace(full.reference_check, difference_s=2 * UNIQUE_TOL_S)
+    assert "not unique" in dataclasses.replace(full, reference_check=chk).summary()

@@ -42,6 +42,7 @@ from moto_exu.params import Motorcycle
 from moto_exu.sweep.spec import SweepSpec, Variation, digest
 
 RECORD, WARM_FILE, REFERENCE = "record.json", "warm.npz", "reference"
+UNIQUE_TOL_S = 1e-3  # s: a reference check beyond this says the optimum is not unique
 
 
 # == worker side ============================================================================
@@ -358,6 +359,11 @@ class SweepOutcome:
                 f"{self.wall_s:.1f} s wall")
         for c in self.failed:
             text += f"\n  FAILED {c.label}: {c.status}"
+        chk = self.reference_check
+        if chk is not None and chk.ok and abs(chk.difference_s) > UNIQUE_TOL_S:
+            text += (f"\n  WARNING: the reference re-solved from a variation's solution differs "
+                     f"by {1e3 * chk.difference_s:+.1f} ms: the optimum is not unique here, "
+                     "so the differences may mix local optima")
         return text
 
 
