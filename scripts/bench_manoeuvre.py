@@ -38,7 +38,8 @@ VARIANTS = {"fast": ("fast", {}), "reference": ("reference", {}),
             "fast-amd": ("fast", {"mumps_pivot_order": 0}),
             "fast-qamd": ("fast", {"mumps_pivot_order": 6}),
             "fast-metis": ("fast", {"mumps_pivot_order": 5}),
-            "fast-nevermono": ("fast", {"adaptive_mu_globalization": "never-monotone-mode"})}
+            # cold solves with IPOPT's default globalization: the fast path before FAST_COLD
+            "fast-filter": ("fast", {"adaptive_mu_globalization": "obj-constr-filter"})}
 
 
 def _breakdown(stats: dict, total: float) -> dict:
@@ -68,9 +69,10 @@ def measure(case: str, variant: str, runs: int) -> dict:
         out["walls"].append(time.perf_counter() - t0)
         out["cpus"].append(time.process_time() - c0)
         out["iters"].append(res.meta["iterations"])
-        reg = prob.solver.stats()["iterations"]["regularization_size"]
+        reg = prob.last_stats["iterations"]["regularization_size"]
         out["regularised"].append(sum(1 for r in reg if r > 0))
-    out["split"] = _breakdown(prob.solver.stats(), out["walls"][-1])
+    out["split"] = _breakdown(prob.last_stats, out["walls"][-1])
+    out["fallback"] = res.meta["fallback"]
     out["lap"] = res.lap_time
     heavier = bike.with_value("gross.m", 1.01 * bike.gross.m)
     t0 = time.perf_counter()
@@ -101,6 +103,7 @@ def row(case: str, solver: str, m: dict) -> str:
             f" other functions {sp['other_fun']:.1f} s, IPOPT+MUMPS {sp['ipopt']:.1f} s"
             f"  lap {m['lap']:.6f} s  warm {m['warm'][0]:.1f} s {m['warm'][1]} it"
             f"  peak {m['peak_mib']:.0f} MiB  compiled {m['compiled']}"
+            f"  fallback {bool(m['fallback'])}"
             f"  load {m['load'][0]:.1f}-{m['load'][1]:.1f}")
 
 

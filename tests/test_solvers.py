@@ -128,3 +128,29 @@ def test_fast_path_options():
     assert fast["mumps_pivot_order"] == 2
     ref = ManoeuvreProblem(canonical.chicane(), OPEN, solver="reference").ipopt_defaults
     assert not any(k.startswith("mumps_") for k in ref)
+
+
+def test_cold_solve_falls_back_to_the_safeguarded_default(monkeypatch, bike):
+    """A cold solve that the fast path's cold options do not converge (here: forced by an
+    iteration limit) is solved again with IPOPT's default globalization; the result says so."""
+    from moto_exu.manoeuvre import solver as solver_module
+
+    monkeypatch.setattr(solver_module, "FAST_COLD", {"max_iter": 3})
+    prob = ManoeuvreProblem(canonical.chicane(), OPEN)
+    res = prob.solve(bike)
+    assert res.meta["fallback"]["status"] == "Maximum_Iterations_Exceeded"
+    assert res.meta["fallback"]["iterations"] == 3
+    # the caller's options win over the cold ones: IPOPT's default globalization directly
+    ref = ManoeuvreProblem(canonical.chicane(), OPEN, ipopt={"max_iter": 1000}).solve(bike)
+    assert ref.meta["fallback"] is False
+    assert abs(res.lap_time - ref.lap_time) < 1e-6
+
+
+def test_cold_options_only_on_the_fast_path():
+    from moto_exu.manoeuvre.solver import FAST_COLD
+
+    fast = ManoeuvreProblem(canonical.chicane(), OPEN)
+    assert FAST_COLD.items() <= fast._cold_opts.items()
+    assert not FAST_COLD.items() <= fast._opts.items()  # warm solves and the fall-back
+    ref = ManoeuvreProblem(canonical.chicane(), OPEN, solver="reference")
+    assert ref._cold_opts == ref._opts

@@ -74,6 +74,11 @@ SOLVERS = ("fast", "reference")
 # and the approximate minimum fill ordering (AMF) instead of MUMPS's automatic choice: the
 # same iterations, each about a quarter cheaper (docs/numerics.md).
 FAST_IPOPT = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "mumps_pivot_order": 2}
+# The fast path's cold solves: the adaptive barrier parameter without IPOPT's fall-back to the
+# monotone mode (full Mugello lap 68 instead of 77 iterations, the part and the simple circuit
+# unchanged within 3 iterations; docs/numerics.md). A cold solve that fails so is solved again
+# with IPOPT's safeguarded default (FALLBACK), so no problem converges less often than before.
+FAST_COLD = {"adaptive_mu_globalization": "never-monotone-mode"}
 
 
 # m: the guess's roll follows the curvature averaged over this length, so that centre-line
@@ -110,10 +115,15 @@ class ManoeuvreProblem:
         if solver == "fast":
             self._derivatives = self._structured()
         self._opts = {**self.ipopt_defaults, "print_level": 5 if verbose else 0, **(ipopt or {})}
-        self.solver = self.nlpsol(self._opts)
-        self._warm_solver = None
+        cold = FAST_COLD if solver == "fast" else {}
+        self._cold_opts = {**self.ipopt_defaults, **cold, "print_level": self._opts["print_level"],
+                           **(ipopt or {})}
+        self.solver = self.nlpsol(self._cold_opts)
+        self._cold_solver = self.solver  # the fall-back applies to this instance only
+        self._warm_solver = self._fallback_solver = None
         self._baselines: dict = {}  # GrossParameters -> quasi-steady profile on the mesh
         self.last_warm: WarmStart | None = None
+        self.last_stats: dict | None = None  # IPOPT's statistics of the last solve
 
     @property
     def ipopt_defaults(self) -> dict:
@@ -134,6 +144,14 @@ class ManoeuvreProblem:
         """An IPOPT instance with these options on this problem's NLP and derivatives."""
         return ca.nlpsol("manoeuvre", "ipopt", self.tr.nlp,
                          {"ipopt": opts, "print_time": False, **self._derivatives})
+
+    @property
+    def fallback_solver(self):
+        """The cold solver with IPOPT's default globalization (``self._opts``): re-solves a
+        cold start that the fast path's cold options did not converge (built on first use)."""
+        if self._fallback_solver is None:
+            self._fallback_solver = self.nlpsol(self._opts)
+        return self._fallback_solver
 
     @property
     def warm_solver(self):
@@ -230,8 +248,16 @@ class ManoeuvreProblem:
         solver = self.warm_solver if isinstance(warm, WarmStart) else self.solver
         t0 = time.perf_counter()
         sol = solver(**args)
+        stats, fallback = solver.stats(), False
+        if (not stats["success"] and solver is self._cold_solver
+                and self._cold_opts != self._opts):
+            fallback = {"status": stats["return_status"],
+                        "iterations": int(stats.get("iter_count", -1))}
+            solver = self.fallback_solver
+            sol = solver(**args)
+            stats = solver.stats()
         wall = time.perf_counter() - t0
-        stats = solver.stats()
+        self.last_stats = stats
         w = np.array(sol["x"]).ravel()
         viol = self.tr.violation(w, p)
         status = stats["return_status"]
@@ -245,7 +271,7 @@ class ManoeuvreProblem:
         meta = {"status": status, "success": True, "iterations": iters, "wall_time_s": wall,
                 "objective": float(sol["f"]), "constraint_violation": viol,
                 "warm_start": warm is not None, "nlp": self.size, "solver": self.solver_name,
-                "compiled": self.compiled}
+                "compiled": self.compiled, "fallback": fallback}
         return self.to_result(w, p, bike, meta)
 
     def guess_from_result(self, res: ManoeuvreResult) -> np.ndarray:
