@@ -5,15 +5,15 @@
 
 ``derivatives`` is the fast path with the reference path's MUMPS options: the derivative
 lever alone; the other labels of ``VARIANTS`` are the fast path with one IPOPT or MUMPS
-option changed (the levers of docs/numerics.md). Each case and solver runs in a fresh process (its peak resident memory is
-reported): build, ``--runs`` cold solves from the quasi-steady guess, one warm start (mass
-+1 %). ``--rounds N`` repeats the
-whole sequence of solvers N times, interleaved, so that a shared machine's load falls on all
-alike. Prints the median cold solve (wall and the process's CPU time: on a shared
-machine the CPU time estimates an idle run), IPOPT iterations, where the time goes (Hessian,
-Jacobian, other function evaluations, IPOPT itself: MUMPS and the algorithm), and the
-reference/fast ratio measured in the same run. Targets (issue 15, idle 2 cores): Mugello
-part <= 4 s, simple circuit (the reference lap) <= 10 s, full Mugello lap <= 45 s with its build.
+option changed (the levers of docs/numerics.md). Each case and solver runs in a fresh
+process (its peak resident memory is reported): build, ``--runs`` cold solves from the
+quasi-steady guess, one warm start (mass +1 %). ``--rounds N`` repeats the whole sequence
+of solvers N times, interleaved, so that a shared machine's load falls on all alike. Prints
+the median cold solve (wall and the process's CPU time: on a shared machine the CPU time
+estimates an idle run), IPOPT iterations, where the time goes (Hessian, Jacobian, other
+function evaluations, IPOPT itself: MUMPS and the algorithm), and the reference/fast ratio
+measured in the same run. Targets (issue 15, idle 2 cores): Mugello part <= 4 s, simple
+circuit (the reference lap) <= 10 s, full Mugello lap <= 45 s with its build.
 """
 
 import argparse
