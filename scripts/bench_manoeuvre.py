@@ -39,7 +39,11 @@ VARIANTS = {"fast": ("fast", {}), "reference": ("reference", {}),
             "fast-qamd": ("fast", {"mumps_pivot_order": 6}),
             "fast-metis": ("fast", {"mumps_pivot_order": 5}),
             # cold solves with IPOPT's default globalization: the fast path before FAST_COLD
-            "fast-filter": ("fast", {"adaptive_mu_globalization": "obj-constr-filter"})}
+            "fast-filter": ("fast", {"adaptive_mu_globalization": "obj-constr-filter"}),
+            "fast-refine": ("fast", {"min_refinement_steps": 1}),  # IPOPT's default
+            # all three: the fast path as it was before these levers
+            "fast-before": ("fast", {"mumps_pivot_order": 7, "min_refinement_steps": 1,
+                                     "adaptive_mu_globalization": "obj-constr-filter"})}
 
 
 def _breakdown(stats: dict, total: float) -> dict:

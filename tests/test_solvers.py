@@ -121,13 +121,13 @@ def test_same_lap_time_on_both_paths_on_a_periodic_lap(bike):
 
 
 def test_fast_path_options():
-    """The fast path's MUMPS: no scaling, no column permutation, AMF ordering (measured in
-    docs/numerics.md); the reference path keeps MUMPS's defaults."""
+    """The fast path's MUMPS: no scaling, no column permutation, AMF ordering, refinement only
+    on demand (measured in docs/numerics.md); the reference path keeps the defaults."""
     fast = ManoeuvreProblem(canonical.chicane(), OPEN).ipopt_defaults
     assert {fast[k] for k in ("mumps_scaling", "mumps_permuting_scaling")} == {0}
-    assert fast["mumps_pivot_order"] == 2
+    assert fast["mumps_pivot_order"] == 2 and fast["min_refinement_steps"] == 0
     ref = ManoeuvreProblem(canonical.chicane(), OPEN, solver="reference").ipopt_defaults
-    assert not any(k.startswith("mumps_") for k in ref)
+    assert not any(k.startswith("mumps_") or "refinement" in k for k in ref)
 
 
 def test_cold_solve_falls_back_to_the_safeguarded_default(monkeypatch, bike):

@@ -72,8 +72,11 @@ SOLVERS = ("fast", "reference")
 # The fast path's MUMPS: no scaling and no column permutation of the KKT matrix (measured in
 # docs/numerics.md: 45 instead of 74 iterations on the Mugello part, and cheaper iterations),
 # and the approximate minimum fill ordering (AMF) instead of MUMPS's automatic choice: the
-# same iterations, each about a quarter cheaper (docs/numerics.md).
-FAST_IPOPT = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "mumps_pivot_order": 2}
+# same iterations, each about a quarter cheaper; iterative refinement of a KKT solve only when
+# its residual asks for it (IPOPT's residual_ratio_max), not at least once: the same
+# iterations, 5-8 % faster (docs/numerics.md).
+FAST_IPOPT = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "mumps_pivot_order": 2,
+              "min_refinement_steps": 0}
 # The fast path's cold solves: the adaptive barrier parameter without IPOPT's fall-back to the
 # monotone mode (full Mugello lap 68 instead of 77 iterations, the part and the simple circuit
 # unchanged within 3 iterations; docs/numerics.md). A cold solve that fails so is solved again
