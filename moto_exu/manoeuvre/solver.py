@@ -205,7 +205,8 @@ class ManoeuvreProblem:
         return prof
 
     def initial_guess(self, bike: Motorcycle) -> np.ndarray:
-        """Decision vector from the quasi-steady profile on the centre line."""
+        """Decision vector from the quasi-steady profile on the centre line (on a 3D road
+        with the road's lateral gravity and load in the roll, tyre forces and heave)."""
         g = bike.gross
         s = self.tr.s_cols
         q = self.baseline(bike)
@@ -213,9 +214,15 @@ class ManoeuvreProblem:
         kap = -running_mean(self.track.curvature, s, GUESS_WINDOW_M, self.track.length,
                             self.track.closed)
         ay = u**2 * kap
-        phi = np.array([steady_roll(g, a) for a in ay])
+        # the road (flat: 0, 0, 1, 0): the tyres carry m (ay - g gy), the load m (g gz + u^2
+        # kappa_n) - lift, the heave takes the load's change from m g
+        gx, gy, gz, kn = road_inputs(self.track, s, np.zeros_like(s))
+        ay_tyres = (ay - g.g * gy) / (gz + u**2 * kn / g.g)  # referred to the level load
+        phi = np.array([steady_roll(g, a) for a in ay_tyres])
         r = u * kap
-        Ff, Fr = g.m * ay * g.b / g.p, g.m * ay * g.a / g.p
+        F = g.m * (ay - g.g * gy)
+        Ff, Fr = F * g.b / g.p, F * g.a / g.p
+        lift = 0.5 * g.rho * g.CzA * u**2
         nr = g.N_r_static
         lam_r = (Fr / nr - g.C2_r * phi) / g.C1_r
         v = g.b * r - lam_r * u
@@ -227,7 +234,8 @@ class ManoeuvreProblem:
              "delta": delta,
              "Bf": np.minimum(q.Sf + g.Iw_f / g.R_f**2 * q.ax, 0.0),
              "Br": q.Sr + g.Iw_r / g.R_r**2 * q.ax, "n": np.zeros_like(s),
-             "zeta": 0.5 * g.rho * g.CzA * u**2 / g.k_heave, "zeta_dot": np.zeros_like(s),
+             "zeta": (g.m * g.g * (1.0 - gz) - g.m * u**2 * kn + lift) / g.k_heave,
+             "zeta_dot": np.zeros_like(s),
              "alpha": np.zeros_like(s), "t": q.t}
         Xm = np.vstack([X[k] for k in OCP_STATES])
         U = np.vstack([np.gradient(X[k], s)[1:] * u[1:] for k in ("delta", "Bf", "Br")])
