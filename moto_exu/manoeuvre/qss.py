@@ -52,9 +52,10 @@ def _aero(g: GrossParameters, u, road=FLAT):
     return drag, n_tot
 
 
-def _tyre_lateral(g: GrossParameters, u, ay, road=FLAT):
+def tyre_lateral(g: GrossParameters, u, ay, road=FLAT):
     """Lateral acceleration the tyres must give (m/s^2, ISO sign as ``ay``): the path's
-    ``ay`` less gravity's lateral part, referred to the level road's load m g."""
+    ``ay`` less gravity's lateral part, referred to the level road's load m g (so that
+    ``steady_roll`` of it is the lean relative to the road); arrays allowed."""
     return (ay + g.g * road[1]) / (road[2] + u**2 * road[3] / g.g)
 
 
@@ -92,7 +93,7 @@ def cornering_speed(g: GrossParameters, kappa: float, margin: float = 0.999,
     def excess(u):
         _, n_tot = _aero(g, u, road)
         F = abs(g.m * (u**2 * kappa + g.g * road[1]))  # tyres' lateral force, N
-        lean = abs(_tyre_lateral(g, u, u**2 * kappa, road))
+        lean = abs(tyre_lateral(g, u, u**2 * kappa, road))
         return max(F / max(n_tot, 1e-6) / g.fa, lean / ay_lean) - margin
 
     hi = 200.0
@@ -108,7 +109,7 @@ def accel_limits(g: GrossParameters, u: float, ay: float, road=FLAT
     drag, n_tot = _aero(g, u, road)
     mu_y = min(g.m * abs(ay + g.g * road[1]) / n_tot, g.fa)
     k = np.sqrt(max(g.fa**2 - mu_y**2, 0.0))
-    H = g.rt + (g.h - g.rt) * np.cos(steady_roll(g, _tyre_lateral(g, u, ay, road)))
+    H = g.rt + (g.h - g.rt) * np.cos(steady_roll(g, tyre_lateral(g, u, ay, road)))
     a_dist = g.p - g.b
     roll_res = g.f_roll * n_tot
 

@@ -30,7 +30,7 @@ from moto_exu.manoeuvre.problem import (
     road_columns,
     road_inputs,
 )
-from moto_exu.manoeuvre.qss import speed_profile, steady_roll, top_speed
+from moto_exu.manoeuvre.qss import speed_profile, steady_roll, top_speed, tyre_lateral
 from moto_exu.manoeuvre.result import COLUMNS, ManoeuvreResult
 from moto_exu.manoeuvre.transcription import (
     Transcription,
@@ -216,8 +216,9 @@ class ManoeuvreProblem:
         ay = u**2 * kap
         # the road (flat: 0, 0, 1, 0): the tyres carry m (ay - g gy), the load m (g gz + u^2
         # kappa_n) - lift, the heave takes the load's change from m g
-        gx, gy, gz, kn = road_inputs(self.track, s, np.zeros_like(s))
-        ay_tyres = (ay - g.g * gy) / (gz + u**2 * kn / g.g)  # referred to the level load
+        road = road_inputs(self.track, s, np.zeros_like(s))
+        _, gy, gz, kn = road
+        ay_tyres = -tyre_lateral(g, u, -ay, road)  # qss works in ISO signs
         phi = np.array([steady_roll(g, a) for a in ay_tyres])
         r = u * kap
         F = g.m * (ay - g.g * gy)
