@@ -134,17 +134,16 @@ def _road_problem(quick: bool):
     return track, level_twin(track), settings
 
 
-def stage_road(out: Path, quick: bool, force: bool, t0: float) -> dict:
-    """The 3D road against its level twin: both manoeuvres, then Exudyn over both and the
-    hand-written engine over the 3D one; returns the results by name."""
+def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> dict:
+    """The 3D road against its level twin for the Table 2 sweep's motorcycle: both manoeuvres,
+    then Exudyn over both and the hand-written engine over the 3D one; returns the results
+    by name."""
     from moto_exu.inplane.engines import simulate
     from moto_exu.inplane.result import InplaneResult
     from moto_exu.manoeuvre.problem import model_fingerprint
     from moto_exu.manoeuvre.result import ManoeuvreResult
     from moto_exu.manoeuvre.solver import ManoeuvreProblem
-    from moto_exu.params import load_bike
 
-    bike = load_bike("aprilia_250_1998")
     track, level, settings = _road_problem(quick)
     d = out / "road"
     key = digest((_track_key(track), bike.identity(), settings.to_dict(), __version__,
@@ -199,7 +198,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     timings["in-plane (Exudyn variants + hand-written)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
-    road = stage_road(out, quick, force, t0)
+    road = stage_road(out, outcome.spec.load_bike(), quick, force, t0)
     timings["3D road (Mugello lap, 3D and level, in-plane)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
