@@ -28,6 +28,7 @@ CASES = {
     "part": ("mugello_t1_t3", {"mode": "open", "u0": 72.0}),
     "simple": ("simple_circuit", {"mode": "open", "u0": 72.0}),  # the reference lap
     "lap": ("mugello", {"mode": "lap"}),
+    "lap3d": ("mugello_3d", {"mode": "lap"}),  # the 3D road (slope, bank, normal curvature)
 }
 # label -> (solver path, extra IPOPT options); MUMPS's own defaults undo solver.FAST_IPOPT.
 # Besides the two paths: each lever of docs/numerics.md on its own, against "fast".
