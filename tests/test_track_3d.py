@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from track_files import expect, write
 
 from moto_exu.track import Track, TrackError, from_centreline, load_track, ribbon
 
@@ -364,22 +365,6 @@ def native_3d(tmp_path, slope="0.05", bank="0.01", rate="0.0", columns=None, dim
     text = NATIVE_3D.format(columns=columns or "slope_rad,bank_rad,slope_rate_radpm,"
                             "bank_rate_radpm", rows="\n".join(rows))
     return write(tmp_path, "b.track", text.replace("dimensions: 3", f"dimensions: {dims}"))
-
-
-def write(tmp_path, name, text):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def expect(path, *parts):
-    with pytest.raises(TrackError) as info:
-        load_track(path)
-    msg = str(info.value)
-    assert "\n" not in msg
-    for part in (str(path), *parts):
-        assert part in msg, msg
-    return msg
 
 
 def bad_xml(tmp_path, old, new, text=None):

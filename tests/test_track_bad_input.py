@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from track_files import expect, write
 
 from moto_exu.track import TrackError, load_track
 
@@ -23,21 +24,6 @@ def native_text(rows, closed="false", drop=None):
 
 def native_rows(n=6, kappa="0.01", w="5"):
     return [f"{10.0 * i},{kappa},{w},{w}" for i in range(n)]  # first row on line 7
-
-
-def write(tmp_path, name, text):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def expect(path, *parts):
-    with pytest.raises(TrackError) as info:
-        load_track(path)
-    msg = str(info.value)
-    for part in (str(path), *parts):
-        assert part in msg, msg
-    return msg
 
 
 def test_track_error_is_a_value_error():
