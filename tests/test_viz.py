@@ -588,11 +588,15 @@ def viewer_run(rrd, inplane, tmp_path_factory):
             "inplane_names": set(inplane_reports)}
 
 
+def view_errors(reports: dict) -> dict:
+    """The viewer's error summaries by view, for the views that have any."""
+    errors = {k: [r.summary for r in v if r.severity == "error"] for k, v in reports.items()}
+    return {k: v for k, v in errors.items() if v}
+
+
 @pytest.mark.slow
 def test_viewer_no_view_errors(viewer_run):
-    errors = {k: [r.summary for r in v if r.severity == "error"]
-              for k, v in viewer_run["reports"].items()}
-    assert not {k: v for k, v in errors.items() if v}
+    assert not view_errors(viewer_run["reports"])
 
 
 @pytest.mark.slow
@@ -654,9 +658,7 @@ def viewer_run_3d(rrd3d, tmp_path_factory):
 
 @pytest.mark.slow
 def test_viewer_3d_road_no_view_errors(viewer_run_3d):
-    errors = {k: [r.summary for r in v if r.severity == "error"]
-              for k, v in viewer_run_3d["reports"].items()}
-    assert not {k: v for k, v in errors.items() if v}
+    assert not view_errors(viewer_run_3d["reports"])
 
 
 @pytest.mark.slow
