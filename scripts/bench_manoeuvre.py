@@ -29,7 +29,9 @@ CASES = {
     "simple": ("simple_circuit", {"mode": "open", "u0": 72.0}),  # the reference lap
     "lap": ("mugello", {"mode": "lap"}),
     "lap3d": ("mugello_3d", {"mode": "lap"}),  # the 3D road (slope, bank, normal curvature)
+    "lap3d_level": ("mugello_3d", {"mode": "lap"}),  # its level twin (road_study.level_twin)
 }
+LEVEL = {"lap3d_level"}  # cases solved on the level twin of their track
 # label -> (solver path, extra IPOPT options); MUMPS's own defaults undo solver.FAST_IPOPT.
 # Besides the two paths: each lever of docs/numerics.md on its own, against "fast".
 VARIANTS = {"fast": ("fast", {}), "reference": ("reference", {}),
@@ -63,8 +65,12 @@ def measure(case: str, variant: str, runs: int) -> dict:
     solver, ipopt = VARIANTS[variant]
     bike = load_bike("aprilia_250_1998")
     t0 = time.perf_counter()
-    prob = ManoeuvreProblem(load_track(track), ManoeuvreSettings(**settings), solver=solver,
-                            ipopt=ipopt)
+    tr = load_track(track)
+    if case in LEVEL:
+        from moto_exu.road_study import level_twin
+
+        tr = level_twin(tr)
+    prob = ManoeuvreProblem(tr, ManoeuvreSettings(**settings), solver=solver, ipopt=ipopt)
     out = {"build": time.perf_counter() - t0, "walls": [], "cpus": [], "iters": [],
            "regularised": [], "size": prob.size, "compiled": prob.compiled,
            "load": [os.getloadavg()[0]]}
