@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
+from model_states import MODEL, state, steady_heave
 from scipy.optimize import brentq
 
-from moto_exu.manoeuvre.model import STATES, GrossMotion, param_vector
+from moto_exu.manoeuvre.model import STATES, param_vector
 from moto_exu.manoeuvre.qss import accel_limits, speed_profile, top_speed
 from moto_exu.params import load_bike
 
-MODEL = GrossMotion()
 NO_GYRO = {"Iw_f": 0.0, "Iw_r": 0.0, "Ie": 0.0}  # wheels first: they are part of Ie
 
 
@@ -35,20 +35,6 @@ def steady_state(g, u, ay, phi):
     x = dict.fromkeys(STATES, 0.0)
     x.update(u=u, r=r, phi=phi, Ff=g.m * ay * g.b / g.p, Fr=g.m * ay * g.a / g.p)
     return np.array([x[k] for k in STATES])
-
-
-def steady_heave(bike, x):
-    """The state ``x`` with its heave where zeta'' = 0 (zeta' = 0): the suspensions at rest
-    under the steady load (the heave equation is linear in zeta)."""
-    i, j = STATES.index("zeta"), STATES.index("zeta_dot")
-    x = np.array(x, float)
-    x[j] = 0.0
-
-    def zdd(z):
-        x[i] = z
-        return np.array(MODEL.f(x, np.zeros(3), param_vector(bike.gross))).ravel()[j]
-    x[i] = brentq(zdd, -0.5, 0.5, xtol=1e-15)
-    return x
 
 
 def accelerations(bike, x):
@@ -143,12 +129,6 @@ def outputs(bike, x, c=None):
     c = np.zeros(3) if c is None else c
     y = np.array(MODEL.outputs(x, c, param_vector(bike.gross))).ravel()
     return dict(zip(MODEL.output_names, y, strict=True))
-
-
-def state(**values):
-    x = dict.fromkeys(STATES, 0.0)
-    x.update(values)
-    return np.array([x[k] for k in STATES])
 
 
 def rotation(axis, angle):

@@ -3,12 +3,12 @@ road-frame components and the normal curvature's load, against closed forms."""
 
 import numpy as np
 import pytest
+from model_states import MODEL, evaluate, state, steady_heave
 from scipy.optimize import brentq
 
-from moto_exu.manoeuvre.model import FLAT_ROAD, STATES, GrossMotion, param_vector, road_vector
+from moto_exu.manoeuvre.model import FLAT_ROAD, STATES, param_vector, road_vector
 from moto_exu.params import load_bike
 
-MODEL = GrossMotion()
 THIN = {"rt": 0.0, "rt_f": 0.0, "rt_r": 0.0, "Iw_f": 0.0, "Iw_r": 0.0, "Ie": 0.0,
         "Iy": 20.0, "Iz": 20.0, "CdA": 0.0, "CzA": 0.0, "f_roll": 0.0}
 
@@ -22,35 +22,6 @@ def variant(bike, changes):
     for k, v in changes.items():
         bike = bike.with_value(f"gross.{k}", v)
     return bike
-
-
-def state(**values):
-    x = dict.fromkeys(STATES, 0.0)
-    x.update(values)
-    return np.array([x[k] for k in STATES])
-
-
-def steady_heave(bike, x, road):
-    """The state ``x`` with its heave where zeta'' = 0 (zeta' = 0) on ``road``: the
-    suspensions at rest under the steady load (linear in zeta)."""
-    i, j = STATES.index("zeta"), STATES.index("zeta_dot")
-    x = np.array(x, float)
-    x[j] = 0.0
-
-    def zdd(z):
-        x[i] = z
-        return evaluate(bike, x, road)[0][j]
-    x[i] = brentq(zdd, -0.5, 0.5, xtol=1e-15)
-    return x
-
-
-def evaluate(bike, x, road, c=None):
-    """(xdot, named outputs) of the model on ``road`` (model.ROAD order)."""
-    c = np.zeros(3) if c is None else c
-    p = param_vector(bike.gross)
-    xdot = np.array(MODEL.f_road(x, c, p, road)).ravel()
-    y = np.array(MODEL.outputs_road(x, c, p, road)).ravel()
-    return xdot, dict(zip(MODEL.output_names, y, strict=True))
 
 
 def banked_turn(bike, u=30.0, A=9.0, bank=0.2):
