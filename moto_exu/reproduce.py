@@ -134,10 +134,10 @@ def _road_problem(quick: bool):
     return track, level_twin(track), settings
 
 
-def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> dict:
+def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
     """The 3D road against its level twin for the Table 2 sweep's motorcycle: both manoeuvres,
-    then Exudyn over both and the hand-written engine over the 3D one; returns the results
-    by name."""
+    then Exudyn over both and the hand-written engine over the 3D one; returns the 3D track
+    and the results by name."""
     from moto_exu.inplane.engines import simulate
     from moto_exu.inplane.result import InplaneResult
     from moto_exu.manoeuvre.problem import model_fingerprint
@@ -173,7 +173,7 @@ def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> dict:
     results.update({f"inplane-{e}-{n}": InplaneResult.load(d / f"inplane-{e}-{n}")
                     for e, n in (("exudyn", "road"), ("exudyn", "level"),
                                  ("handwritten", "road"))})
-    return results
+    return track, results
 
 
 def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
@@ -198,7 +198,7 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     timings["in-plane (Exudyn variants + hand-written)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
-    road = stage_road(out, outcome.spec.load_bike(), quick, force, t0)
+    road_track, road = stage_road(out, outcome.spec.load_bike(), quick, force, t0)
     timings["3D road (Mugello lap, 3D and level, in-plane)"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
@@ -228,7 +228,6 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
         validation_tolerances(bike)))
     figs += list(plot_road_comparison(road["road"], road["level"], out / "figures"))
     rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
-    road_track = _road_problem(quick)[0]
     record_manoeuvre(road["road"], road_track, out / "road" / "road_3d.rrd",
                      inplane={"reference": road["inplane-exudyn-road"]})
     timings["figures + recording"] = time.perf_counter() - t1
