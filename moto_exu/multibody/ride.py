@@ -28,7 +28,6 @@ import exudyn as exu
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from moto_exu.inplane.drive import apparent_gravity
 from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.multibody import contact
 from moto_exu.multibody.engine import BikeModel, State, strokes
@@ -37,7 +36,6 @@ from moto_exu.multibody.reference import Reference
 from moto_exu.multibody.result import COLUMNS, RideResult
 from moto_exu.multibody.rider import Rider
 from moto_exu.multibody.senses import (
-    Reading,
     body_masses,
     com_position,
     plane_names,
@@ -154,7 +152,7 @@ class _Pilot:
         drive = self.rider.speed_law.torques(
             float(np.interp(s_now, ref.s, ref.Bf)), float(np.interp(s_now, ref.s, ref.Br)),
             lag, u_ref - r.forward_speed, u_ref, r.forward_speed, r.roll,
-            *self.pitch_balance(r, contacts))
+            *self.pitch_balance(contacts))
         inputs = self.model.inputs
         inputs["steer_torque"] = torque
         inputs["drive_torque"], inputs["brake_front"], inputs["brake_rear"] = drive
@@ -168,23 +166,18 @@ class _Pilot:
         self.record_state(now + ref.t[0])
         return self.check(now, r.roll, n)
 
-    def pitch_balance(self, r: Reading, contacts: dict | None
-                      ) -> tuple[float | None, tuple | None]:
-        """The load guard's apparent gravity and geometry from the machine's state: g* of
-        the in-plane drive (:func:`moto_exu.inplane.drive.apparent_gravity`, flat road) at
-        its speed, yaw rate, roll and roll rate (v' and r' left out), and the centre of
-        mass's place over the contact points (:func:`moto_exu.multibody.rider.
-        pitch_geometry`); (None, None) on rigid contacts (the steady turn's g* and the
-        layout's geometry)."""
+    def pitch_balance(self, contacts: dict | None) -> tuple[None, tuple | None]:
+        """The load guard's apparent gravity and geometry: g* of a steady turn at the
+        machine's roll (None: the speed law's g / cos(roll)) and the whole centre of mass's
+        place over the contact points (:func:`moto_exu.multibody.speed_law.pitch_geometry`);
+        (None, None) on rigid contacts (the layout's geometry at rest). The in-plane
+        drive's formula on the measured yaw rate would carry the weave's yaw oscillation
+        times the speed into the quasi-static balance (docs/rider.md, "The speed loop")."""
         if contacts is None:
             return None, None
         com = com_position(self.model, self.masses)
-        geometry = pitch_geometry(com, contacts["rear_wheel"][0].point,
-                                  contacts["front_wheel"][0].point)
-        g_star = apparent_gravity([0.0], [r.forward_speed], [0.0], [r.yaw_rate], [r.roll],
-                                  g=self.model.layout.g, h=geometry[1], b_v=0.0,
-                                  dphi=[r.roll_rate], dv=[0.0], dr=[0.0])
-        return float(g_star[0]), geometry
+        return None, pitch_geometry(com, contacts["rear_wheel"][0].point,
+                                    contacts["front_wheel"][0].point)
 
     def record_state(self, t: float) -> None:
         """Every node's position, velocity, rotation matrix and angular velocity (engine

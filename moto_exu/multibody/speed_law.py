@@ -1,6 +1,7 @@
 """The virtual rider's speed loop (docs/rider.md, "The speed loop"): the in-plane drive's
-speed controller on the multibody layout's geometry, with its load guard at the machine's
-apparent gravity and pitch geometry; F >= 0 drives the rear wheel, F < 0 brakes both.
+speed controller on the multibody layout's geometry, with its load guard at a steady turn's
+apparent gravity and the machine's pitch geometry; F >= 0 drives the rear wheel, F < 0 brakes
+both.
 """
 
 from __future__ import annotations

@@ -209,7 +209,8 @@ def _failure_story(failed, man) -> str:
         text += (f" The rear tyre's load first fell to 0 N at t = {failed.t[k]:.2f} s, "
                  f"s = {failed.s[k]:.0f} m, braking at {failed.brake_front[k]:.0f} N m in "
                  f"front, where the gross model planned {planned:.0f} N: its quasi-static "
-                 "load transfer has no pitch transient (docs/rider.md).")
+                 "load transfer on a fixed geometry has neither the fork's dive nor the "
+                 "rear's top-out and hop (docs/rider.md).")
     return text
 
 
@@ -261,7 +262,7 @@ dampers and chain force, elastic toroidal tyres, drag and lift) rides the optima
 with a virtual rider: steering torque from the steady turns' feed-forward, an LQR with
 Bryson's weights on the engine's own linearisation and the LQ preview of the path and of the
 reference ahead; drive and brakes from the in-plane drive's speed controller with its load
-guard at the machine's apparent gravity and geometry (docs/rider.md).
+guard on the machine's own geometry (docs/rider.md).
 
 {outcome}
 
