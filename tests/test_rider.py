@@ -472,6 +472,54 @@ def test_reference_course_rate_previews_as_the_path_defect(designs, model):
     assert torque == pytest.approx(float(d.preview @ dw[:-1]), rel=1e-10, abs=1e-12)
 
 
+def _steady_turns(d, n: int):
+    """A reference of the design's own steady turns: the senses of equilibria of its linear
+    model, (Ad - I) x + Bd du = Ed dw, for course rates dw changing ahead (x, du by least
+    squares; the residual is returned to check the equilibria are exact)."""
+    dw = 1e-3 * np.sin(np.linspace(0.0, 3.0, n + 1))
+    dw -= dw[0]
+    lhs = np.hstack([d.Ad - np.eye(d.Ad.shape[0]), d.Bd])
+    sol = np.linalg.lstsq(lhs, np.outer(d.Ed[:, 0], dw), rcond=None)[0]
+    residual = np.abs(lhs @ sol - np.outer(d.Ed[:, 0], dw)).max() / np.abs(d.Ed).max()
+    return sol[:-1].T @ d.C.T, sol[-1], dw, residual
+
+
+def test_preview_of_one_designs_steady_turns_is_its_lq_preview(rider, model):
+    """Each step of the reference weighed by the design at its roll: on a reference of one
+    design's steady turns this is that design's LQ preview of the reference's defect."""
+    speed, d = RIDE_SPEEDS[0], rider.designs[0][0]
+    n = d.reference_gains.shape[0]
+    y, du, dw, residual = _steady_turns(d, n)
+    assert residual < 1e-12
+    k = sn.lateral_count(model)
+    y[:, k] = 0.0
+    expected = d.reference_torque(y, du, dw, k)
+    got = rider.reference_torque(speed, np.full(n + 1, d.roll), y)
+    assert got == pytest.approx(expected, rel=1e-9)
+
+
+def test_preview_of_the_mirror_image_is_the_opposite_torque(rider, model):
+    """The reference's mirror image (lateral senses and rolls negated) previews the opposite
+    torque."""
+    speed, d = RIDE_SPEEDS[0], rider.designs[0][0]
+    n = d.reference_gains.shape[0]
+    y = np.random.default_rng(3).normal(0.0, 1e-2, (n + 1, d.C.shape[0]))
+    mirrored = y.copy()
+    mirrored[:, :sn.lateral_count(model)] *= -1.0
+    rolls = np.linspace(0.01, 0.3, n + 1)
+    assert rider.reference_torque(speed, -rolls, mirrored) == pytest.approx(
+        -rider.reference_torque(speed, rolls, y), rel=1e-12)
+
+
+def test_path_preview_at_one_designs_rolls_is_its_preview(rider):
+    """The path preview weighed by the designs at the rolls ahead, all one design's: the
+    design's preview gains on the defect."""
+    speed, d = RIDE_SPEEDS[0], rider.designs[0][0]
+    defect = 1e-3 * np.cos(np.linspace(0.0, 2.0, d.preview.size))
+    got = rider.path_torque(speed, np.zeros(d.preview.size), defect)
+    assert got == pytest.approx(-float(d.preview @ defect), rel=1e-12)
+
+
 def test_pitch_geometry_of_a_tilted_triangle():
     """b, h, p of a centre of mass 0.6 m ahead of the rear contact and 0.55 m off the line to
     a front contact 1.4 m away, in a frame turned and leaned arbitrarily."""

@@ -84,21 +84,17 @@ class Reference:
                    steer_torque=torque, senses=senses, defect=defect, kappa=kappa,
                    table=table, names=tuple(rider.names))
 
-    def lateral_ahead(self, speed: float, s: np.ndarray, dt: float
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The steady turns' senses, feed-forward torques and course rates ``speed x
-        curvature`` (rad/s) at ``speed`` (m/s, now's) and the manoeuvre's roll at the arc
-        lengths ``s`` (m) ahead, one per rider sample ``dt`` (s): the lateral reference ahead
-        with the speed held (the speed loop's job); the roll and steer rates are the
-        samples' differences."""
-        phi = np.interp(s, self.s, self.phi)
+    def lateral_ahead(self, speed: float, phi: np.ndarray, dt: float) -> np.ndarray:
+        """(N, senses): the steady turns' senses at ``speed`` (m/s, now's) and the
+        manoeuvre's rolls ``phi`` (rad) at the rider's samples ahead, one per ``dt`` (s): the
+        lateral reference ahead with the speed held (the speed loop's job); the roll and
+        steer rates are the samples' differences."""
         u = np.full_like(phi, speed)
         senses = np.column_stack([self.table[k].ev(u, phi) for k in range(len(self.names))])
         for name, angle in (("roll_rate", "roll"), ("steer_rate", "steer")):
             k, a = self.names.index(name), self.names.index(angle)
             senses[:, k] = np.gradient(senses[:, a], dt) if phi.size > 1 else 0.0
-        return (senses, self.table["steer_torque"].ev(u, phi),
-                speed * self.table["curvature"].ev(u, phi))
+        return senses
 
     def project(self, point, s0: float) -> float:
         """The arc length s (m) of the path point nearest ``point`` (ISO, m), Newton from s0."""

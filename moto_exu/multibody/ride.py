@@ -11,11 +11,12 @@ engine's first Tait-Bryan angle (about up) is then the ISO heading psi, and the 
 x = 0 is the track's. A state of the engine is placed on the path by a turn about the
 vertical and a shift in the road plane (:func:`place`).
 
-:func:`ride` integrates with Exudyn's generalized-alpha at a fixed step; a pre-step user
-function reads the state every rider sample (``rider.dt``), sets ``model.inputs`` (held
-between samples) and records the channels of :class:`RideResult`. A capsize (|roll| beyond
-``roll_limit``), leaving the road (the offset from the centre line beyond a border) or a
-failed step raises :class:`RideFailure` with the time, the place and the roll.
+:func:`ride` integrates with Exudyn's generalized-alpha (spectral radius 0.9) at a fixed
+step; a pre-step user function reads the state every rider sample (``rider.dt``), sets
+``model.inputs`` (held between samples) and records the channels of :class:`RideResult`.
+A capsize (|roll| beyond ``roll_limit``), leaving the road (the offset from the centre line
+beyond a border) or a failed step raises :class:`RideFailure` with the time, the place and
+the roll.
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ START = exu.ConfigurationType.StartOfStep
 OUT = exu.OutputVariableType
 ROLL_LIMIT = 1.2  # rad: a capsize (no Layout has a lean limit; beyond any road machine's)
 MIN_STEP = 2.0 ** -8  # of the step: Exudyn halves a step that fails (a wheel touching down)
+SPECTRAL_RADIUS = 0.9  # generalized-alpha: damps the stiff tyre states' ringing (docs/rider.md)
 
 
 
@@ -135,14 +137,17 @@ class _Pilot:
         point, tangent = ref.tangent(self.s)
         y = r.senses(point, tangent)
         phi_ref = float(np.interp(self.s, ref.s, ref.phi))
-        gains, preview = self.rider.gains(r.speed, phi_ref)
+        gains, _ = self.rider.gains(r.speed, phi_ref)
         here = float(np.interp(self.s, ref.s, ref.t))  # the manoeuvre's time at the machine
-        ahead = np.interp(here + self.rider.dt * np.arange(preview.size + 1), ref.t, ref.s)
+        steps = np.arange(self.rider.horizon(r.speed) + 1)
+        ahead = np.interp(here + self.rider.dt * steps, ref.t, ref.s)
+        rolls = np.interp(ahead, ref.s, ref.phi)
         parts = (float(ref.along(self.s, ref.steer_torque)),  # feed-forward: steady turn
                  -float(gains @ (y - ref.along(self.s, ref.senses))),  # feedback
-                 -float(preview @ np.interp(ahead[:-1], ref.s, ref.defect))  # the path ahead
-                 + self.rider.reference_torque(r.speed, phi_ref, *ref.lateral_ahead(
-                     r.speed, ahead, self.rider.dt)))  # and the reference's changes ahead
+                 self.rider.path_torque(r.speed, rolls[:-1],  # the path ahead
+                                        np.interp(ahead[:-1], ref.s, ref.defect))
+                 + self.rider.reference_torque(r.speed, rolls, ref.lateral_ahead(
+                     r.speed, rolls, self.rider.dt)))  # and the reference's changes ahead
         torque = sum(parts)
         s_now = float(np.interp(now + ref.t[0], ref.t, ref.s))  # where the manoeuvre is
         lag = float(np.interp(s_now, ref.s, ref.sigma) - np.interp(self.s, ref.s, ref.sigma))
@@ -282,8 +287,9 @@ def ride(model: BikeModel, rider: Rider, manoeuvre, *, track: Track | None = Non
     rider's sample time must be a whole multiple of it), from the steady turn at its first
     speed and roll (plus ``roll_offset``). ``track``: the offset ``n`` from its centre line
     is then its projection (else the path's own offset plus the deviation); ``integrator``
-    (default: a failed step halved down to ``dt * MIN_STEP``, Newton's Jacobian renewed every
-    step). Raises :class:`RideFailure` on a capsize, off the road, or a failed step."""
+    (default: generalized-alpha with spectral radius :data:`SPECTRAL_RADIUS`, a failed step
+    halved down to ``dt * MIN_STEP``, Newton's Jacobian renewed every step). Raises
+    :class:`RideFailure` on a capsize, off the road, or a failed step."""
     ratio = rider.dt / dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ValueError(f"ride: the rider's sample time {rider.dt} s must be a whole "
@@ -306,7 +312,8 @@ def ride(model: BikeModel, rider: Rider, manoeuvre, *, track: Track | None = Non
     mbs.SetPreStepUserFunction(pilot)
     solver = exu.MainSolverImplicitSecondOrder()
     try:
-        integrator = integrator or Integrator(min_step=dt * MIN_STEP, jacobian_per_step=True)
+        integrator = integrator or Integrator(min_step=dt * MIN_STEP, jacobian_per_step=True,
+                                              spectral_radius=SPECTRAL_RADIUS)
         ok = solver.SolveSystem(mbs, settings(n_steps * dt, n_steps, integrator))
         reason = "" if ok else (solver.GetErrorString() or "the solver returned False")
     except exu.SolverError as exc:

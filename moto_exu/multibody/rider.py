@@ -273,6 +273,12 @@ class LateralDesign:
         return float(np.sum(self.reference_gains[:n] * d))
 
     @cached_property
+    def sense_rows(self) -> np.ndarray:
+        """(N, senses): :attr:`reference_gains` on the senses, ``row_i pinv(C)``: the preview
+        torque (N m) per unit step of the senses between the samples i and i + 1 ahead."""
+        return self.reference_gains @ self.pinv_C
+
+    @cached_property
     def pinv_C(self) -> np.ndarray:
         """The states from the senses (C has full column rank)."""
         return np.linalg.pinv(self.C)
@@ -431,18 +437,55 @@ class Rider:
         return [(self.designs[a][b], wa * wb) for a, wa in ((i, 1.0 - wi), (j, wi))
                 for b, wb in ((k, 1.0 - wk), (m, wk))]
 
-    def reference_torque(self, speed: float, roll: float, senses: np.ndarray,
-                         torques: np.ndarray, course_rates: np.ndarray) -> float:
-        """:meth:`LateralDesign.reference_torque` blended over the designs around ``speed``
-        and ``roll`` (bilinear); a negative roll is the mirror image (the lateral senses and
-        the torques change sign, and so does the preview torque). The sense after the
-        lateral ones is the forward speed."""
-        sign = -1.0 if roll < 0.0 else 1.0
-        mirrored = senses.copy()
-        mirrored[:, :self.lateral] *= sign
-        return sign * sum(w * d.reference_torque(mirrored, sign * torques,
-                                                 sign * course_rates, self.lateral)
-                          for d, w in self.corners(speed, roll) if w > 0.0)
+    def point_designs(self, speed: float, rolls: np.ndarray
+                      ) -> list[tuple[LateralDesign, np.ndarray]]:
+        """[(design, weights)]: the designs around ``speed`` (m/s) and each of ``|rolls|``
+        (rad) with their bilinear weights, one per roll (held beyond the grid)."""
+        i, j, wi = _bracket(self.speeds, speed)
+        grid, a = self.rolls, np.abs(np.asarray(rolls, dtype=float))
+        if grid.size == 1:
+            at = [np.ones_like(a)]
+        else:
+            k = np.clip(np.searchsorted(grid, a) - 1, 0, grid.size - 2)
+            wk = np.clip((a - grid[k]) / (grid[k + 1] - grid[k]), 0.0, 1.0)
+            at = [np.where(k == b, 1.0 - wk, 0.0) + np.where(k + 1 == b, wk, 0.0)
+                  for b in range(grid.size)]
+        return [(self.designs[sp][b], ws * w) for sp, ws in ((i, 1.0 - wi), (j, wi))
+                if ws > 0.0 for b, w in enumerate(at) if w.any()]
+
+    def horizon(self, speed: float) -> int:
+        """The longest preview (samples) of the designs around ``speed`` (m/s)."""
+        i, j, _ = _bracket(self.speeds, speed)
+        return max(d.preview.size for row in (self.designs[i], self.designs[j]) for d in row)
+
+    def reference_torque(self, speed: float, rolls: np.ndarray, senses: np.ndarray) -> float:
+        """The preview torque (N m) of the reference ahead: the steady turns' ``senses``
+        (N + 1, senses) at the rider's samples from now at ``speed`` (m/s, held; its sense,
+        the one after the lateral ones, does not count) and the manoeuvre's ``rolls`` (N + 1,
+        rad) there. Each step of the senses between the samples i and i + 1 is weighed by
+        the designs at the roll of sample i (:attr:`LateralDesign.sense_rows`, mirrored for a
+        negative roll): on a reference of one design's steady turns the LQ preview
+        :meth:`LateralDesign.reference_torque` itself, and a roll reversal is previewed with
+        the designs of the rolls it passes through, not with the one of now."""
+        n = senses.shape[0] - 1
+        dy = np.diff(senses, axis=0)
+        dy[:, self.lateral] = 0.0
+        dy[:, self.lateral:] *= np.where(np.asarray(rolls[:n]) < 0.0, -1.0, 1.0)[:, None]
+        total = 0.0
+        for d, w in self.point_designs(speed, rolls[:n]):
+            m = min(d.sense_rows.shape[0], n)
+            total += float(np.sum(w[:m, None] * d.sense_rows[:m] * dy[:m]))
+        return total
+
+    def path_torque(self, speed: float, rolls: np.ndarray, defect: np.ndarray) -> float:
+        """The path preview's torque (N m): ``-sum_i Kw_i defect_i`` over the course-rate
+        defects ``defect`` (rad/s) at the rider's samples ahead, each weighed by the
+        designs at the manoeuvre's roll there (``rolls``, rad; the mirror leaves Kw)."""
+        total = 0.0
+        for d, w in self.point_designs(speed, rolls):
+            m = min(d.preview.size, len(rolls))
+            total -= float(np.sum(w[:m] * d.preview[:m] * np.asarray(defect)[:m]))
+        return total
 
     def gains(self, speed: float, roll: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Sense gains and preview gains at ``speed`` (m/s) and ``roll`` (rad), bilinear
