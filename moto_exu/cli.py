@@ -28,7 +28,8 @@ def cmd_solve(a: argparse.Namespace) -> int:
     track, bike = load_track(a.track), load_bike(a.bike)
     mode = "lap" if a.lap else "open" if a.open else ("lap" if track.closed else "open")
     _check_solve(a, track, bike, mode)
-    settings = ManoeuvreSettings(mode=mode, mesh_step=a.mesh, u0=a.u0)
+    extra = {} if a.min_load is None else {"min_load": a.min_load}
+    settings = ManoeuvreSettings(mode=mode, mesh_step=a.mesh, u0=a.u0, **extra)
     t0 = time.perf_counter()
     prob = ManoeuvreProblem(track, settings, solver=a.solver, verbose=not a.quiet,
                             ipopt={"print_frequency_iter": 10} if not a.quiet else None)
@@ -61,6 +62,9 @@ def _check_solve(a: argparse.Namespace, track, bike, mode: str) -> None:
     from moto_exu.params.limits import check_mesh
 
     check_mesh(a.mesh, track.length)
+    if a.min_load is not None and not 0.0 <= a.min_load < 0.5:
+        raise ValueError(f"--min-load = {a.min_load}: each tyre's share of the weight must "
+                         "lie in [0, 0.5)")
     if a.u0 is None:
         return
     if mode == "lap":
@@ -340,8 +344,9 @@ def cmd_ride(a: argparse.Namespace) -> int:
     s = result.summary()
     print(f"ride of {result.meta['t_end']:.2f} s: largest deviation {s['max_deviation']:.2f} m, "
           f"RMS roll error {s['rms_roll_error']:.3f} rad, RMS speed error "
-          f"{s['rms_speed_error']:.2f} m/s, largest steering torque "
-          f"{s['max_steer_torque']:.0f} N m; files in {out}")
+          f"{s['rms_speed_error']:.2f} m/s, {s['time_error']:+.3f} s behind the manoeuvre at "
+          f"the end, steering torque up to {s['max_steer_torque']:.0f} N m (RMS "
+          f"{s['rms_steer_torque']:.0f}); files in {out}")
     return 0
 
 
@@ -390,6 +395,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--lap", action="store_true", help="periodic closed lap")
     s.add_argument("--mesh", type=float, default=4.0, help="mesh step in m (default 4)")
     s.add_argument("--u0", type=float, default=None, help="initial speed in m/s (open)")
+    s.add_argument("--min-load", type=float, default=None,
+                   help="each tyre's least share of the weight (default 0.05; the full "
+                   "multibody motorcycle rides laps planned with 0.3, docs/rider.md)")
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--quiet", action="store_true", help="no IPOPT progress")
     _solver_option(s)

@@ -29,6 +29,18 @@ def test_solve_writes_result_and_figures(solved):
                                                                    "fig4_roll.png"}
 
 
+def test_solve_keeps_the_min_load_on_each_tyre(solved, tmp_path):
+    """--min-load reaches the optimal control: each tyre's load stays at or above that share
+    of the weight (the gross model's loads, to the solver's tolerance)."""
+    _, track, _ = solved
+    out = tmp_path / "m"
+    assert main(["solve", "--track", str(track), "--open", "--u0", "70", "--mesh", "8",
+                 "--min-load", "0.3", "--out", str(out), "--quiet", "--no-plots"]) == 0
+    res = ManoeuvreResult.load(out)
+    weight = res.meta["bike"]["gross"]["m"] * res.meta["bike"]["gross"]["g"]
+    assert min(res.Nf.min(), res.Nr.min()) >= 0.3 * weight * (1.0 - 1e-6)
+
+
 def test_inplane_record_and_plot(solved, tmp_path):
     d, track, out = solved
     ip = tmp_path / "ip"

@@ -116,7 +116,8 @@ def test_telemetry_bad_map(folder, tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, field", [
     (["--u0", "-5"], "--u0"), (["--u0", "500"], "--u0"), (["--mesh", "0"], "--mesh"),
-    (["--mesh", "200"], "--mesh")])
+    (["--mesh", "200"], "--mesh"), (["--min-load", "0.5"], "--min-load"),
+    (["--min-load", "-0.1"], "--min-load")])
 def test_solve_rejects_non_physical_settings(argv, field, tmp_path, capsys):
     code, err = run(["solve", "--track", "mugello_t1_t3", "--open", *argv, "--out",
                      tmp_path / "s"], capsys)

@@ -32,12 +32,18 @@ STABILITY_STEP = 50.0  # m, arc length between the samples of the stability alon
 Progress = Callable[[str], None]
 
 
-def rider_grid(manoeuvre, t_end: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def rider_grid(manoeuvre, t_end: float | None = None, *others
+               ) -> tuple[np.ndarray, np.ndarray]:
     """(speeds m/s, rolls rad) of the rider's designs for a manoeuvre's ``u`` and ``phi``
-    (over its first ``t_end`` s and one more second, when given)."""
-    t = np.asarray(manoeuvre.t, dtype=float)
-    keep = t - t[0] <= (np.inf if t_end is None else t_end + 1.0)
-    u, phi = np.asarray(manoeuvre.u)[keep], np.asarray(manoeuvre.phi)[keep]
+    (over its first ``t_end`` s and one more second, when given) and for the whole of any
+    ``others``: one grid for every manoeuvre the rider rides."""
+    u, phi = [], []
+    for k, man in enumerate((manoeuvre, *others)):
+        t = np.asarray(man.t, dtype=float)
+        keep = t - t[0] <= (np.inf if t_end is None or k else t_end + 1.0)
+        u.append(np.asarray(man.u)[keep])
+        phi.append(np.asarray(man.phi)[keep])
+    u, phi = np.concatenate(u), np.concatenate(phi)
     lo = SPEED_STEP * math.floor(float(np.min(u)) / SPEED_STEP)
     hi = SPEED_STEP * math.ceil(float(np.max(u)) / SPEED_STEP)
     lo = max(lo, SPEED_STEP)
@@ -48,11 +54,11 @@ def rider_grid(manoeuvre, t_end: float | None = None) -> tuple[np.ndarray, np.nd
 
 
 def rider_for(model, bike, manoeuvre, progress: Progress | None = None,
-              t_end: float | None = None) -> Rider:
+              t_end: float | None = None, others=()) -> Rider:
     """The virtual rider of ``model`` (built with steer and drive inputs) for a manoeuvre
-    (its first ``t_end`` s), with the motorcycle file's speed-loop gains
-    (``inplane.ctrl_kp``, ``ctrl_kd``, ``ctrl_rear_grip``)."""
-    speeds, rolls = rider_grid(manoeuvre, t_end)
+    (its first ``t_end`` s) and the whole of any ``others``, with the motorcycle file's
+    speed-loop gains (``inplane.ctrl_kp``, ``ctrl_kd``, ``ctrl_rear_grip``)."""
+    speeds, rolls = rider_grid(manoeuvre, t_end, *others)
     ip = bike.inplane
     clock = time.process_time()
     rider = design_rider(model, speeds, rolls, kp=ip.ctrl_kp, kd=ip.ctrl_kd,
@@ -65,13 +71,16 @@ def rider_for(model, bike, manoeuvre, progress: Progress | None = None,
 
 
 def ride_manoeuvre(manoeuvre, bike, track=None, *, t_end: float | None = None,
-                   progress: Progress | None = None) -> RideResult:
+                   progress: Progress | None = None, rider: Rider | None = None
+                   ) -> RideResult:
     """The ride of ``bike``'s full multibody model (its ``[multibody]`` section) along
-    ``manoeuvre`` (a ManoeuvreResult) with the virtual rider designed for it; ``track``: the
-    offsets from its centre line and its borders. Raises RideFailure (capsize, off the road,
-    a failed step) with the time, place and roll."""
+    ``manoeuvre`` (a ManoeuvreResult) with the virtual rider designed for it (or ``rider``,
+    :func:`rider_for` the same motorcycle); ``track``: the offsets from its centre line and
+    its borders. Raises RideFailure (capsize, off the road, a failed step) with the time,
+    place and roll."""
     model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
-    rider = rider_for(model, bike, manoeuvre, progress, t_end)
+    if rider is None:
+        rider = rider_for(model, bike, manoeuvre, progress, t_end)
     result = ride(model, rider, manoeuvre, track=track, t_end=t_end)
     result.meta["rider_grid"] = {"speeds": rider.speeds.tolist(),
                                  "rolls": rider.rolls.tolist()}

@@ -80,10 +80,14 @@ class RideResult(ColumnResult):
     poses: object = field(default=None, repr=False)
 
     def summary(self) -> dict[str, float]:
-        """Largest |deviation| (m), RMS roll error (rad), RMS speed error (m/s), largest
-        |steer_torque| (N m)."""
+        """Largest |deviation| (m), RMS roll error (rad), RMS speed error (m/s), largest and
+        RMS |steer_torque| (N m), and the time error (s): how much later than the manoeuvre
+        the machine reaches the manoeuvre's place at the last sample, its lag over its
+        speed there (> 0 behind)."""
         def rms(a):
             return float(np.sqrt(np.mean(np.square(a))))
         return {"max_deviation": float(np.abs(self.deviation).max()),
                 "rms_roll_error": rms(self.roll_error), "rms_speed_error": rms(self.speed_error),
-                "max_steer_torque": float(np.abs(self.steer_torque).max())}
+                "max_steer_torque": float(np.abs(self.steer_torque).max()),
+                "rms_steer_torque": rms(self.steer_torque),
+                "time_error": float(self.lag[-1] / self.u[-1])}

@@ -7,11 +7,14 @@ Files under ``out/ride``: ``ride.csv``/``ride.json`` (a completed ride), or
 the samples up to there, for diagnosis, never named as a ride result); ``lap_stability.csv``
 /``.json`` (weave and wobble at the manoeuvre's speed and roll every
 :data:`STABILITY_STEP` m), ``figures/``, ``ride.rrd`` and ``variants/`` (the design variants
-in the full model, moto_exu.multibody.variants).
+in the full model, moto_exu.multibody.variants). ``rideable/`` holds the same lap planned
+with :data:`RIDEABLE_MIN_LOAD` on each tyre (``rideable/manoeuvre/``) and its ride, in the
+same files (not in the quick run).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import time
@@ -29,6 +32,11 @@ VARIANT_TURN = (45.0, 0.6)  # m/s, rad: the variants' steady turn (a corner of t
 STABILITY_STEP = 50.0  # m, the stability along the lap's samples
 STABILITY_STEP_QUICK = 150.0  # m
 QUICK_T = 2.0  # s: the quick run rides the manoeuvre's first seconds
+# 1: each tyre's share of the weight the rideable plan keeps (the gross model's min_load);
+# planned with 5 % and 15 % the full model's rear wheel lifts in the first braking
+# (docs/rider.md, "Rides")
+RIDEABLE_MIN_LOAD = 0.3
+RIDEABLE = "rideable"  # its folder under out/ride
 
 
 class FailedRide(RideResult):
@@ -56,10 +64,8 @@ def stage_ride(out: Path, man_dir: Path, bike, track, quick: bool, force: bool,
     or None, "stability": LapStabilityResult, "wall_s", "folder"}."""
     from moto_exu.manoeuvre.result import ManoeuvreResult
     from moto_exu.multibody import follow, lap_stability
+    from moto_exu.multibody.engine import build
     from moto_exu.multibody.motorcycle import motorcycle_layout
-    from moto_exu.multibody.ride import RideFailure
-    from moto_exu.viz.multibody_recording import record_lap_ride
-    from moto_exu.viz.ride_figures import plot_ride
 
     d = out / "ride"
     key = _key(bike, man_dir, quick)
@@ -70,17 +76,11 @@ def stage_ride(out: Path, man_dir: Path, bike, track, quick: bool, force: bool,
         shutil.rmtree(d)
     t1 = time.perf_counter()
     man = ManoeuvreResult.load(man_dir)
-    failure = None
-    try:
-        ride = follow.ride_manoeuvre(man, bike, track, t_end=QUICK_T if quick else None,
-                                     progress=lambda m: log(m, t0))
-    except RideFailure as exc:
-        ride, failure = None, {"message": str(exc)}
-        log(f"ride: {exc}", t0)
-        failed = FailedRide(arrays=exc.samples, meta={"failure": str(exc)})
-        failed.save(d / "failed")
-        plot_ride(failed, man, d / "failed" / "figures")
+    plan = None if quick else _rideable_plan(man, bike, track, d / RIDEABLE / "manoeuvre", t0)
     layout = motorcycle_layout(bike)
+    rider = follow.rider_for(build(layout, steer_input=True, drive_input=True), bike, man,
+                             lambda m: log(m, t0), QUICK_T if quick else None,
+                             () if plan is None else (plan,))
     step = STABILITY_STEP_QUICK if quick else STABILITY_STEP
     k = lap_stability.samples(man.s, step)
     if quick:
@@ -89,16 +89,60 @@ def stage_ride(out: Path, man_dir: Path, bike, track, quick: bool, force: bool,
                                               man.phi[k])
     stability.meta["step_m"] = step
     stability.save(d)
-    if ride is not None:
-        ride.save(d)
-        plot_ride(ride, man, d / "figures", stability)
-        record_lap_ride(ride, layout, track, d / "ride.rrd", manoeuvre=man)
+    failure = _ride(man, bike, track, rider, d, QUICK_T if quick else None, t0, stability)
+    rideable = None if plan is None else _ride(plan, bike, track, rider, d / RIDEABLE,
+                                               None, t0)
     _variants(bike, quick, d / "variants", t0)
     wall = time.perf_counter() - t1
-    mark(d, key, failure=failure, wall_s=wall)
+    mark(d, key, failure=failure, rideable_failure=rideable, wall_s=wall)
     log(f"ride: {'failed' if failure else 'completed'}, stability at {k.size} points "
          f"({wall:.0f} s)", t0)
     return _load(d)
+
+
+def _rideable_plan(man, bike, track, folder: Path, t0: float):
+    """The manoeuvre's lap planned again with each tyre keeping :data:`RIDEABLE_MIN_LOAD` of
+    the weight (its other settings the manoeuvre's), saved in ``folder``; None when the
+    optimal control does not converge."""
+    from moto_exu.manoeuvre.problem import ManoeuvreSettings
+    from moto_exu.manoeuvre.solver import solve_manoeuvre
+
+    settings = dataclasses.replace(ManoeuvreSettings(**man.meta["settings"]),
+                                   min_load=RIDEABLE_MIN_LOAD)
+    plan = solve_manoeuvre(track, bike, settings)
+    if not plan.meta.get("success", False):
+        log(f"ride: the plan with min_load {RIDEABLE_MIN_LOAD} did not converge "
+            f"({plan.meta.get('status')}); no rideable plan", t0)
+        return None
+    plan.save(folder)
+    log(f"ride: the lap planned with min_load {RIDEABLE_MIN_LOAD}: {plan.lap_time:.3f} s "
+        f"(against {man.lap_time:.3f} s)", t0)
+    return plan
+
+
+def _ride(man, bike, track, rider, folder: Path, t_end, t0: float, stability=None):
+    """Ride ``man`` with ``rider``: the ride's files, figures and recording in ``folder`` (or
+    the failed ride's samples and figures in ``folder/failed``); the failure ({"message"})
+    or None."""
+    from moto_exu.multibody import follow
+    from moto_exu.multibody.motorcycle import motorcycle_layout
+    from moto_exu.multibody.ride import RideFailure
+    from moto_exu.viz.multibody_recording import record_lap_ride
+    from moto_exu.viz.ride_figures import plot_ride
+
+    try:
+        ride = follow.ride_manoeuvre(man, bike, track, t_end=t_end, rider=rider,
+                                     progress=lambda m: log(m, t0))
+    except RideFailure as exc:
+        log(f"ride: {exc}", t0)
+        failed = FailedRide(arrays=exc.samples, meta={"failure": str(exc)})
+        failed.save(folder / "failed")
+        plot_ride(failed, man, folder / "failed" / "figures")
+        return {"message": str(exc)}
+    ride.save(folder)
+    plot_ride(ride, man, folder / "figures", stability)
+    record_lap_ride(ride, motorcycle_layout(bike), track, folder / "ride.rrd", manoeuvre=man)
+    return None
 
 
 def _variants(bike, quick: bool, folder: Path, t0: float) -> None:
@@ -218,11 +262,28 @@ def _load(d: Path) -> dict:
     from moto_exu.multibody.result import LapStabilityResult
 
     info = json.loads((d / RECORD).read_text())
+    return {**_rides(d), "failure": info["failure"], "wall_s": info["wall_s"],
+            "stability": LapStabilityResult.load(d), "folder": str(d),
+            "rideable": _rideable(d / RIDEABLE, info.get("rideable_failure"))}
+
+
+def _rides(d: Path) -> dict:
+    """{"ride": the completed ride in ``d`` or None, "failed": the failed one's samples or
+    None}."""
     ride = RideResult.load(d) if (d / RideResult.CSV_NAME).is_file() else None
     failed = FailedRide.load(d / "failed") if (d / "failed" / FailedRide.CSV_NAME).is_file() \
         else None
-    return {"ride": ride, "failure": info["failure"], "wall_s": info["wall_s"],
-            "stability": LapStabilityResult.load(d), "failed": failed, "folder": str(d)}
+    return {"ride": ride, "failed": failed}
+
+
+def _rideable(d: Path, failure) -> dict | None:
+    """The rideable plan and its ride (None when there is none)."""
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+
+    if not (d / "manoeuvre" / "manoeuvre.csv").is_file():
+        return None
+    return {**_rides(d), "plan": ManoeuvreResult.load(d / "manoeuvre"), "failure": failure,
+            "folder": str(d)}
 
 
 def ride_section(stage: dict, man, bike) -> str:
@@ -238,22 +299,8 @@ def ride_section(stage: dict, man, bike) -> str:
             lines.append(f"| {mode} | {w['s']:.0f} m | {w['speed']:.1f} m/s | "
                          f"{w['roll']:.2f} rad | {w['frequency']:.2f} Hz | "
                          f"{w['damping_ratio']:.3f} |")
-    ride = stage["ride"]
-    if ride is None:
-        outcome = (f"The ride did not finish: {stage['failure']['message']}. The samples up to "
-                   "there are in `ride/failed/samples.csv` with their figures "
-                   "(`ride/failed/figures/`). " + _failure_story(stage["failed"], man))
-    else:
-        s = ride.summary()
-        torque = ride.steer_torque
-        outcome = (f"The ride finished ({ride.meta['t_end']:.2f} s of "
-                   f"{man.t[-1] - man.t[0]:.2f} s): largest deviation from the optimal path "
-                   f"{s['max_deviation']:.2f} m (target 0.5 m), RMS roll error "
-                   f"{s['rms_roll_error']:.3f} rad (target 0.03), RMS speed error "
-                   f"{s['rms_speed_error']:.2f} m/s (target 0.5); the rider's steering torque "
-                   f"peaks at {np.abs(torque).max():.0f} N m (RMS "
-                   f"{np.sqrt(np.mean(torque ** 2)):.0f} N m; `ride/figures/ride_steering.png` "
-                   "beside Fig. 6).")
+    outcome = _outcome(stage, man, "ride")
+    rideable = _rideable_paragraph(stage.get("rideable"), man)
     return f"""## Beyond the paper: the full motorcycle rides the reference lap
 
 The reference motorcycle ({bike.name}) as a full multibody model (rear frame with the rider,
@@ -265,7 +312,7 @@ reference ahead; drive and brakes from the in-plane drive's speed controller wit
 guard on the machine's own geometry (docs/rider.md).
 
 {outcome}
-
+{rideable}
 Stability along the lap: weave and wobble of the engine linearised about the steady turn at
 the manoeuvre's speed and roll every {stability.meta["step_m"]:.0f} m
 (`ride/lap_stability.csv`, figure `ride/figures/ride_stability.png`):
@@ -277,3 +324,46 @@ multibody_variants.png`; straight running for weave and wobble, docs/multibody.m
 
 {variants_table(Path(stage["folder"]) / "variants")}
 """
+
+
+def _outcome(stage: dict, man, folder: str) -> str:
+    """What became of a ride: its targets when it finished, else where and why it failed."""
+    ride = stage["ride"]
+    if ride is None:
+        return (f"The ride did not finish: {stage['failure']['message']}. The samples up to "
+                f"there are in `{folder}/failed/samples.csv` with their figures "
+                f"(`{folder}/failed/figures/`). " + _failure_story(stage["failed"], man))
+    s = ride.summary()
+    k = int(np.argmax(np.abs(ride.deviation)))
+    duration = man.t[-1] - man.t[0]
+    rows = [("largest deviation from the optimal path",
+             f"{s['max_deviation']:.2f} m at s = {ride.s[k]:.0f} m", "0.5 m",
+             s["max_deviation"] <= 0.5),
+            ("RMS roll error", f"{s['rms_roll_error']:.3f} rad", "0.03 rad",
+             s["rms_roll_error"] <= 0.03),
+            ("RMS speed error", f"{s['rms_speed_error']:.2f} m/s", "0.5 m/s",
+             s["rms_speed_error"] <= 0.5),
+            ("elapsed time against the manoeuvre's",
+             f"{s['time_error']:+.3f} s ({100 * s['time_error'] / duration:+.2f} %)",
+             "0.5 %", abs(s["time_error"]) <= 0.005 * duration),
+            ("inside the borders", "everywhere", "everywhere", True)]
+    table = "\n".join(["| measure | ride | target | met |", "|---|---|---|---|"] +
+                       [f"| {a} | {b} | {c} | {'yes' if ok else 'no'} |"
+                        for a, b, c, ok in rows])
+    return (f"The ride finished ({ride.meta['t_end']:.2f} s of {duration:.2f} s; "
+            f"`{folder}/ride.csv`, recording `{folder}/ride.rrd`):\n\n{table}\n\n"
+            f"The rider's steering torque peaks at {s['max_steer_torque']:.0f} N m (RMS "
+            f"{s['rms_steer_torque']:.0f} N m; `{folder}/figures/ride_steering.png` beside "
+            "Fig. 6).")
+
+
+def _rideable_paragraph(rideable: dict | None, man) -> str:
+    """The report's paragraph on the lap planned with :data:`RIDEABLE_MIN_LOAD`."""
+    if rideable is None:
+        return ""
+    plan = rideable["plan"]
+    return (f"\nPlanned again with each tyre keeping {100 * RIDEABLE_MIN_LOAD:.0f} % of the "
+            f"weight (the gross model's `min_load`, {100 * man.meta['settings']['min_load']:.0f}"
+            f" % above; `ride/{RIDEABLE}/manoeuvre/`), the lap takes {plan.lap_time:.3f} s "
+            f"against {man.lap_time:.3f} s. " + _outcome(rideable, plan, f"ride/{RIDEABLE}")
+            + "\n")
