@@ -58,7 +58,9 @@ def ride_multibody(bike, manoeuvre, track=None, *, t_end=None, progress=None):
     """The full multibody model of ``bike`` (its [multibody] section) rides ``manoeuvre``
     with the virtual rider designed for it: a RideResult (steering torque, steering joint's
     angle, strokes, loads; docs/channels.md), or RideFailure (capsize, off the road) with the
-    time, place and roll (see moto_exu.multibody.follow)."""
+    time, place and roll (see moto_exu.multibody.follow). A periodic lap is ridden once around
+    from its sample nearest a steady turn (``follow.as_ridden(manoeuvre)`` is the manoeuvre
+    as ridden, on the ride's arc length)."""
     from moto_exu.multibody.follow import ride_manoeuvre
 
     return ride_manoeuvre(manoeuvre, bike, track, t_end=t_end, progress=progress)

@@ -322,6 +322,7 @@ def cmd_ride(a: argparse.Namespace) -> int:
                                                   "Nf", "Nr"))
     bike = outputs.result_bike(man, a.result)
     track = outputs.result_track(man, a.result)
+    man = follow.as_ridden(man)
     t0 = time.perf_counter()
 
     def progress(text: str) -> None:

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from moto_exu.cli import main
-from moto_exu.multibody.follow import rider_grid
+from moto_exu.manoeuvre.result import ManoeuvreResult
+from moto_exu.multibody.follow import as_ridden, rider_grid
 from moto_exu.multibody.motorcycle import motorcycle_layout
 from moto_exu.multibody.ride import quasi_steady_manoeuvre
 from moto_exu.params.motorcycle import load_bike
@@ -49,3 +50,42 @@ def test_ride_off_the_road_exits_3_with_when_and_where(off_road, tmp_path, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert (status, len(err), "left the road at t = 0.000 s" in err[0], "roll" in err[0],
             out.exists()) == (3, 1, True, True, False)
+
+
+def _periodic_lap(n: int = 101) -> ManoeuvreResult:
+    """A periodic lap of 1000 m in 25 s: the roll a sine, held at 0.5 rad over s = 600-700 m
+    (a steady turn), the last sample the first's state."""
+    s = np.linspace(0.0, 1000.0, n)
+    phi = np.where((s >= 600.0) & (s <= 700.0), 0.5, 0.5 * np.sin(2.0 * np.pi * s / 1000.0))
+    omega = np.gradient(phi, s) * 40.0
+    arrays = {"s": s, "t": s / 40.0, "u": np.full(n, 40.0), "phi": phi, "omega": omega,
+              "domega": np.gradient(omega, s) * 40.0}
+    return ManoeuvreResult(arrays=arrays, meta={"settings": {"mode": "lap"}})
+
+
+def test_periodic_lap_from_a_sample_keeps_its_length_and_time():
+    lap = _periodic_lap()
+    rolled = lap.periodic_from(30)
+    assert (rolled.s[-1] - rolled.s[0], rolled.lap_time, rolled.s.size) == \
+        pytest.approx((1000.0, 25.0, lap.s.size), abs=1e-12)
+
+
+def test_periodic_lap_from_a_sample_runs_on_past_the_lap_end():
+    """After the wrap, every sample is the original one a lap later."""
+    lap = _periodic_lap()
+    rolled = lap.periodic_from(30)
+    assert np.array_equal(rolled.phi[70:], lap.phi[:31]) and \
+        np.allclose(rolled.s[70:], lap.s[:31] + 1000.0, atol=1e-12) and \
+        np.all(np.diff(rolled.s) > 0.0)
+
+
+def test_periodic_lap_is_ridden_from_its_steadiest_sample():
+    """The start is inside the held turn (600-700 m), where roll rate and acceleration
+    vanish."""
+    assert 600.0 < as_ridden(_periodic_lap()).meta["started_at_s"] < 700.0
+
+
+def test_open_manoeuvre_is_ridden_as_it_is():
+    open_one = _periodic_lap()
+    open_one.meta["settings"]["mode"] = "open"
+    assert as_ridden(open_one) is open_one

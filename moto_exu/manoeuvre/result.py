@@ -12,8 +12,11 @@ curvature, > 0 in a dip) and the centre line's elevation ``z``; all zero on 2D t
 
 from __future__ import annotations
 
+import copy
 import hashlib
 from pathlib import Path
+
+import numpy as np
 
 from moto_exu.columns import ColumnResult
 
@@ -59,3 +62,23 @@ class ManoeuvreResult(ColumnResult):
     def lap_time(self) -> float:
         """Time to cover the manoeuvre, s."""
         return float(self.arrays["t"][-1] - self.arrays["t"][0])
+
+    def periodic_from(self, k: int) -> ManoeuvreResult:
+        """The periodic lap (its last sample the first's state) started at sample ``k`` and
+        run once around: the samples from k to the end, then the lap again up to k, with
+        ``s`` and ``t`` going on past the lap's end (plus its length and time) and
+        ``meta["started_at_s"]`` the new start's arc length (m)."""
+        n = self.arrays["s"].size
+        if not 0 <= k < n - 1:
+            raise ValueError(f"periodic_from: sample {k} is not in the lap (0 to {n - 2})")
+        idx = np.r_[k:n - 1, 0:k + 1]
+        wrap = n - 1 - k
+        shift = {"s": self.arrays["s"][-1] - self.arrays["s"][0], "t": self.lap_time}
+        arrays = {}
+        for name, values in self.arrays.items():
+            a = np.asarray(values, dtype=float)[idx].copy()
+            a[wrap:] += shift.get(name, 0.0)
+            arrays[name] = a
+        meta = copy.deepcopy(self.meta)
+        meta["started_at_s"] = float(self.arrays["s"][k])
+        return ManoeuvreResult(arrays=arrays, meta=meta)

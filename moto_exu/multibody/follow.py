@@ -28,8 +28,21 @@ from moto_exu.multibody.rider import Rider, design_rider
 SPEED_STEP = 5.0  # m/s, the rider's design speeds
 ROLL_STEP = 0.2  # rad, the rider's design rolls and the feed-forward table's
 STABILITY_STEP = 50.0  # m, arc length between the samples of the stability along the ride
+STEADY_TIME = 0.2  # s: a periodic lap's ride starts where |phi'| + STEADY_TIME |phi''| is least
 
 Progress = Callable[[str], None]
+
+
+def as_ridden(manoeuvre):
+    """The manoeuvre as the rider rides it: a periodic lap (its settings' mode "lap") once
+    around from its sample nearest a steady turn, the least |phi'| + STEADY_TIME |phi''|
+    (the ride starts from a steady turn; the lap's own start may be in the middle of a roll
+    reversal), :meth:`ManoeuvreResult.periodic_from`; any other manoeuvre as it is."""
+    meta = getattr(manoeuvre, "meta", {})
+    if meta.get("settings", {}).get("mode") != "lap" or "started_at_s" in meta:
+        return manoeuvre
+    steadiness = (np.abs(manoeuvre.omega) + STEADY_TIME * np.abs(manoeuvre.domega))[:-1]
+    return manoeuvre.periodic_from(int(np.argmin(steadiness)))
 
 
 def rider_grid(manoeuvre, t_end: float | None = None, *others
@@ -74,16 +87,23 @@ def ride_manoeuvre(manoeuvre, bike, track=None, *, t_end: float | None = None,
                    progress: Progress | None = None, rider: Rider | None = None
                    ) -> RideResult:
     """The ride of ``bike``'s full multibody model (its ``[multibody]`` section) along
-    ``manoeuvre`` (a ManoeuvreResult) with the virtual rider designed for it (or ``rider``,
-    :func:`rider_for` the same motorcycle); ``track``: the offsets from its centre line and
-    its borders. Raises RideFailure (capsize, off the road, a failed step) with the time,
-    place and roll."""
+    ``manoeuvre`` (a ManoeuvreResult; a periodic lap :func:`as_ridden`) with the virtual
+    rider designed for it (or ``rider``, :func:`rider_for` the same motorcycle); ``track``:
+    the offsets from its centre line and its borders. Raises RideFailure (capsize, off the
+    road, a failed step) with the time, place and roll."""
+    manoeuvre = as_ridden(manoeuvre)
+    start = getattr(manoeuvre, "meta", {}).get("started_at_s")
+    if progress is not None and start is not None:
+        progress(f"periodic lap: ridden once around from s = {start:.0f} m (the sample "
+                 "nearest a steady turn)")
     model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
     if rider is None:
         rider = rider_for(model, bike, manoeuvre, progress, t_end)
     result = ride(model, rider, manoeuvre, track=track, t_end=t_end)
     result.meta["rider_grid"] = {"speeds": rider.speeds.tolist(),
                                  "rolls": rider.rolls.tolist()}
+    if start is not None:
+        result.meta["started_at_s"] = start
     if progress is not None:
         s = result.summary()
         progress(f"ride: {result.meta['t_end']:.2f} s in {result.meta['cpu_s']:.0f} s CPU; "

@@ -344,7 +344,7 @@ def _outcome(stage: dict, man, folder: str) -> str:
             ("RMS speed error", f"{s['rms_speed_error']:.2f} m/s", "0.5 m/s",
              s["rms_speed_error"] <= 0.5),
             ("elapsed time against the manoeuvre's",
-             f"{s['time_error']:+.3f} s ({100 * s['time_error'] / duration:+.2f} %)",
+             f"{s['time_error']:+.3f} s ({100 * s['time_error'] / duration:+.3f} %)",
              "0.5 %", abs(s["time_error"]) <= 0.005 * duration),
             ("inside the borders", "everywhere", "everywhere", True)]
     table = "\n".join(["| measure | ride | target | met |", "|---|---|---|---|"] +
