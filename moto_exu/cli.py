@@ -345,8 +345,8 @@ def cmd_ride(a: argparse.Namespace) -> int:
     s = result.summary()
     print(f"ride of {result.meta['t_end']:.2f} s: largest deviation {s['max_deviation']:.2f} m, "
           f"RMS roll error {s['rms_roll_error']:.3f} rad, RMS speed error "
-          f"{s['rms_speed_error']:.2f} m/s, {s['time_error']:+.3f} s behind the manoeuvre at "
-          f"the end, steering torque up to {s['max_steer_torque']:.0f} N m (RMS "
+          f"{s['rms_speed_error']:.2f} m/s, at the end {1e3 * s['time_error']:+.1f} ms on the "
+          f"manoeuvre (> 0 behind), steering torque up to {s['max_steer_torque']:.0f} N m (RMS "
           f"{s['rms_steer_torque']:.0f}); files in {out}")
     return 0
 
