@@ -53,15 +53,18 @@ def _key(bike, man_dir: Path, quick: bool) -> str:
 
     files = [hashlib.sha256((man_dir / n).read_bytes()).hexdigest()
              for n in ("manoeuvre.csv", "manoeuvre.json")]
-    return digest((bike.identity(), files, __version__, model_fingerprint(), quick))
+    return digest((bike.identity(), files, __version__, model_fingerprint(), quick,
+                   RIDEABLE_MIN_LOAD))
 
 
 def stage_ride(out: Path, man_dir: Path, bike, track, quick: bool, force: bool,
                t0: float) -> dict:
     """Ride the manoeuvre in ``man_dir`` (the reference lap) with the full multibody model of
-    ``bike``, the stability along it and the design variants; returns {"ride": RideResult or
-    None, "failure": None or {"message"}, "failed": the failed ride's samples (a RideResult)
-    or None, "stability": LapStabilityResult, "wall_s", "folder"}."""
+    ``bike``, and the same lap planned with :data:`RIDEABLE_MIN_LOAD` (not in the quick run)
+    with the same rider; the stability along it and the design variants; returns {"ride":
+    RideResult or None, "failure": None or {"message"}, "failed": the failed ride's samples
+    (a RideResult) or None, "stability": LapStabilityResult, "rideable": None or the same
+    keys for the second plan and its "plan", "wall_s", "folder"}."""
     from moto_exu.manoeuvre.result import ManoeuvreResult
     from moto_exu.multibody import follow, lap_stability
     from moto_exu.multibody.engine import build
@@ -95,8 +98,10 @@ def stage_ride(out: Path, man_dir: Path, bike, track, quick: bool, force: bool,
     _variants(bike, quick, d / "variants", t0)
     wall = time.perf_counter() - t1
     mark(d, key, failure=failure, rideable_failure=rideable, wall_s=wall)
-    log(f"ride: {'failed' if failure else 'completed'}, stability at {k.size} points "
-         f"({wall:.0f} s)", t0)
+    outcome = "" if plan is None else \
+        f"; with min_load {RIDEABLE_MIN_LOAD}: {'failed' if rideable else 'completed'}"
+    log(f"ride: {'failed' if failure else 'completed'}{outcome}, stability at {k.size} points "
+        f"({wall:.0f} s)", t0)
     return _load(d)
 
 
