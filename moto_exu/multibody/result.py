@@ -83,11 +83,12 @@ class RideResult(ColumnResult):
         """Largest |deviation| (m), RMS roll error (rad), RMS speed error (m/s), largest and
         RMS |steer_torque| (N m), and the time error (s): how much later than the manoeuvre
         the machine reaches the manoeuvre's place at the last sample, its lag over its
-        speed there (> 0 behind)."""
+        speed there (> 0 behind; NaN without a ``lag`` column)."""
         def rms(a):
             return float(np.sqrt(np.mean(np.square(a))))
         return {"max_deviation": float(np.abs(self.deviation).max()),
                 "rms_roll_error": rms(self.roll_error), "rms_speed_error": rms(self.speed_error),
                 "max_steer_torque": float(np.abs(self.steer_torque).max()),
                 "rms_steer_torque": rms(self.steer_torque),
-                "time_error": float(self.lag[-1] / self.u[-1])}
+                "time_error": (float(self.lag[-1] / self.u[-1]) if "lag" in self.arrays
+                               else float("nan"))}
