@@ -107,7 +107,9 @@ STABILITY = {
 
 RIDE = {
     "t": ("", "time since the start of the ride"),
-    "s": ("", "arc length of the manoeuvre's path point nearest the machine"),
+    "s": ("", "arc length of the manoeuvre's path point nearest the machine (a periodic "
+               "lap, ridden once around from its steadiest sample, runs on past the lap's "
+               "length)"),
     "x": ("ISO, east", "ground point of the whole centre of mass"),
     "y": ("ISO, north", "ground point of the whole centre of mass"),
     "n": ("SAE, > 0 right of the reference line", "offset from the track's centre line"),
