@@ -430,13 +430,6 @@ class Rider:
         """The design rolls, rad (>= 0)."""
         return np.array([d.roll for d in self.designs[0]])
 
-    def corners(self, speed: float, roll: float) -> list[tuple[LateralDesign, float]]:
-        """The designs around ``speed`` (m/s) and ``|roll|`` (rad) with their bilinear
-        weights (held beyond the grid)."""
-        (i, j, wi), (k, m, wk) = _bracket(self.speeds, speed), _bracket(self.rolls, abs(roll))
-        return [(self.designs[a][b], wa * wb) for a, wa in ((i, 1.0 - wi), (j, wi))
-                for b, wb in ((k, 1.0 - wk), (m, wk))]
-
     def point_designs(self, speed: float, rolls: np.ndarray
                       ) -> list[tuple[LateralDesign, np.ndarray]]:
         """[(design, weights)]: the designs around ``speed`` (m/s) and each of ``|rolls|``
