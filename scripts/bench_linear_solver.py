@@ -30,11 +30,9 @@ import sys
 import tempfile
 import time
 
-CASES = {
-    "part": ("mugello_t1_t3", {"mode": "open", "u0": 72.0}),
-    "simple": ("simple_circuit", {"mode": "open", "u0": 72.0}),  # the reference lap
-    "lap": ("mugello", {"mode": "lap"}),
-}
+from bench_manoeuvre import CASES as MANOEUVRE_CASES  # this folder's manoeuvre benchmark
+
+CASES = {k: MANOEUVRE_CASES[k] for k in ("part", "simple", "lap")}
 SPRAL = {"linear_solver": "spral", "spral_use_gpu": "no"}
 OMP = {"OMP_CANCELLATION": "TRUE", "OMP_PROC_BIND": "TRUE"}
 # label -> (IPOPT options on top of the fast path's, environment variables of the process)

@@ -137,7 +137,7 @@ class _Pilot:
         point, tangent = ref.tangent(self.s)
         y = r.senses(point, tangent)
         phi_ref = float(np.interp(self.s, ref.s, ref.phi))
-        gains, _ = self.rider.gains(r.speed, phi_ref)
+        gains = self.rider.gains(r.speed, phi_ref)
         here = float(np.interp(self.s, ref.s, ref.t))  # the manoeuvre's time at the machine
         steps = np.arange(self.rider.horizon(r.speed) + 1)
         ahead = np.interp(here + self.rider.dt * steps, ref.t, ref.s)
@@ -157,7 +157,7 @@ class _Pilot:
         drive = self.rider.speed_law.torques(
             float(np.interp(s_now, ref.s, ref.Bf)), float(np.interp(s_now, ref.s, ref.Br)),
             lag, u_ref - r.forward_speed, u_ref, r.forward_speed, r.roll,
-            *self.pitch_balance(contacts))
+            self.pitch_balance(contacts))
         inputs = self.model.inputs
         inputs["steer_torque"] = torque
         inputs["drive_torque"], inputs["brake_front"], inputs["brake_rear"] = drive
@@ -171,18 +171,16 @@ class _Pilot:
         self.record_state(now + ref.t[0])
         return self.check(now, r.roll, n)
 
-    def pitch_balance(self, contacts: dict | None) -> tuple[None, tuple | None]:
-        """The load guard's apparent gravity and geometry: g* of a steady turn at the
-        machine's roll (None: the speed law's g / cos(roll)) and the whole centre of mass's
-        place over the contact points (:func:`moto_exu.multibody.speed_law.pitch_geometry`);
-        (None, None) on rigid contacts (the layout's geometry at rest). The in-plane
-        drive's formula on the measured yaw rate would carry the weave's yaw oscillation
-        times the speed into the quasi-static balance (docs/rider.md, "The speed loop")."""
+    def pitch_balance(self, contacts: dict | None) -> tuple | None:
+        """The load guard's geometry: the whole centre of mass's place over the contact
+        points (:func:`moto_exu.multibody.speed_law.pitch_geometry`); None on rigid contacts
+        (the layout's geometry at rest). Its apparent gravity is a steady turn's at the
+        machine's roll (:meth:`SpeedLaw.torques`)."""
         if contacts is None:
-            return None, None
+            return None
         com = com_position(self.model, self.masses)
-        return None, pitch_geometry(com, contacts["rear_wheel"][0].point,
-                                    contacts["front_wheel"][0].point)
+        return pitch_geometry(com, contacts["rear_wheel"][0].point,
+                              contacts["front_wheel"][0].point)
 
     def record_state(self, t: float) -> None:
         """Every node's position, velocity, rotation matrix and angular velocity (engine

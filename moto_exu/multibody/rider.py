@@ -480,20 +480,15 @@ class Rider:
             total -= float(np.sum(w[:m] * d.preview[:m] * np.asarray(defect)[:m]))
         return total
 
-    def gains(self, speed: float, roll: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """Sense gains and preview gains at ``speed`` (m/s) and ``roll`` (rad), bilinear
-        between the designs (held beyond them), the shorter preview padded with zeros. A
-        negative roll is the mirror image: the in-plane gains change sign."""
-        (i, j, wi), (k, m, wk) = _bracket(self.speeds, speed), _bracket(self.rolls, abs(roll))
-        corners = [(self.designs[a][b], wa * wb) for a, wa in ((i, 1.0 - wi), (j, wi))
-                   for b, wb in ((k, 1.0 - wk), (m, wk))]
-        n = max(d.preview.size for d, _ in corners)
-        gains = sum(w * d.gains for d, w in corners)
-        preview = sum(w * np.pad(d.preview, (0, n - d.preview.size)) for d, w in corners)
+    def gains(self, speed: float, roll: float = 0.0) -> np.ndarray:
+        """Sense gains at ``speed`` (m/s) and ``roll`` (rad), bilinear between the designs
+        (held beyond them, :meth:`point_designs`). A negative roll is the mirror image: the
+        in-plane gains change sign."""
+        gains = sum(w[0] * d.gains for d, w in self.point_designs(speed, np.array([roll])))
         if roll < 0.0:
             gains = gains.copy()
             gains[self.lateral:] *= -1.0
-        return gains, preview
+        return gains
 
 
 def _bracket(grid: np.ndarray, x: float) -> tuple[int, int, float]:

@@ -62,16 +62,17 @@ class SpeedLaw:
         return self.controller.r_c * self.controller.m * self.controller.kd
 
     def torques(self, Bf: float, Br: float, e_x: float, e_u: float, u_ref: float,
-                speed: float, roll: float, g_star: float | None = None,
-                geometry: tuple[float, float, float] | None = None
+                speed: float, roll: float, geometry: tuple[float, float, float] | None = None
                 ) -> tuple[float, float, float]:
         """(drive, brake_front, brake_rear), N m, at the manoeuvre's rim forces ``Bf``,
         ``Br`` (N), the errors e_x (m) and e_u (m/s), its speed ``u_ref`` and the machine's
-        ``speed`` (m/s) and ``roll`` (rad); the load guard at the apparent gravity
-        ``g_star`` (m/s^2; None: a steady turn's, g / cos(roll)) and the machine's
-        ``geometry`` (b, h, p, m: :func:`pitch_geometry`; None: the layout's at rest)."""
-        g_star = self.g / math.cos(roll) if g_star is None else g_star
-        sample = DriveSample(g_star=g_star, u=u_ref, x_ref=e_x, Bf=Bf, Br=Br, g_long=0.0)
+        ``speed`` (m/s) and ``roll`` (rad); the load guard at a steady turn's apparent
+        gravity g / cos(roll) and the machine's ``geometry`` (b, h, p:
+        :func:`pitch_geometry`; None: the layout's at rest). The in-plane drive's g* formula
+        on the measured yaw rate would carry the weave's yaw oscillation times the speed into
+        the quasi-static balance (docs/rider.md, "The speed loop")."""
+        sample = DriveSample(g_star=self.g / math.cos(roll), u=u_ref, x_ref=e_x, Bf=Bf, Br=Br,
+                             g_long=0.0)
         c = self.controller.controls_at(sample, 0.0, u_ref - e_u, geometry)
         return c.Tc * self.controller.r_c, c.brake_f, c.brake_r
 
