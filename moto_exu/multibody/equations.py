@@ -32,6 +32,7 @@ class Equations:
         self.n = self.solver.GetODE2size()
         self.n1 = self.solver.GetODE1size()
         self.m = self.solver.GetAEsize()
+        self.at_velocity: np.ndarray | None = None  # velocity_rows, found at the first call
 
     def set(self, s: State) -> None:
         """Write a state into the system's current configuration."""
@@ -144,6 +145,9 @@ def accelerations(eq: Equations, s: State) -> tuple[np.ndarray, np.ndarray]:
 
 
 def velocity_rows(eq: Equations, s: State) -> np.ndarray:
-    """Which constraint rows are written at velocity level (they depend on q')."""
-    c_v = derivative(lambda v: eq.constraints(with_v(s, v)), s.v)
-    return np.abs(c_v).max(axis=1) > 1e-9
+    """Which constraint rows are written at velocity level (they depend on q'): found at the
+    first state asked (a row's level is its joint's kind, not the state's), then kept."""
+    if eq.at_velocity is None:
+        c_v = derivative(lambda v: eq.constraints(with_v(s, v)), s.v)
+        eq.at_velocity = np.abs(c_v).max(axis=1) > 1e-9
+    return eq.at_velocity.copy()

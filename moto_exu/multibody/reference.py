@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from moto_exu.multibody.grid_spline import JointSpline
 from moto_exu.multibody.rider import Rider
 
 GRID = 0.25  # m, arc-length step of the reference's signals
@@ -40,6 +42,7 @@ class Reference:
     kappa: np.ndarray  # 1/m, the path's curvature, > 0 right
     table: dict  # the rider's steady-turn splines of (speed, roll)
     names: tuple[str, ...]  # the rider's senses
+    sense_table: JointSpline  # the steady turns' senses of (speed, roll), together
 
     @classmethod
     def of(cls, man, rider: Rider, spin_inertia: tuple[float, float] = (0.0, 0.0),
@@ -73,7 +76,8 @@ class Reference:
         wide = np.full_like(s, np.inf)
         table = rider.table.splines()
         torque = table["steer_torque"].ev(u, phi)
-        senses = np.column_stack([table[k].ev(u, phi) for k in range(len(rider.names))])
+        sense_table = JointSpline([table[k] for k in range(len(rider.names))])
+        senses = sense_table.ev(u, phi)
         # the reference's rates follow the manoeuvre: roll and steer rates d/dt along it
         for name, angle in (("roll_rate", "roll"), ("steer_rate", "steer")):
             k, a = rider.names.index(name), rider.names.index(angle)
@@ -82,40 +86,63 @@ class Reference:
         return cls(s=s, path=path, sigma=sigma, t=t, u=u, phi=phi, n=at("n", np.zeros_like(s)),
                    w_left=at("w_left", wide), w_right=at("w_right", wide), Bf=Bf, Br=Br,
                    steer_torque=torque, senses=senses, defect=defect, kappa=kappa,
-                   table=table, names=tuple(rider.names))
+                   table=table, names=tuple(rider.names), sense_table=sense_table)
 
     def lateral_ahead(self, speed: float, phi: np.ndarray, dt: float) -> np.ndarray:
         """(N, senses): the steady turns' senses at ``speed`` (m/s, now's) and the
         manoeuvre's rolls ``phi`` (rad) at the rider's samples ahead, one per ``dt`` (s): the
         lateral reference ahead with the speed held (the speed loop's job); the roll and
         steer rates are the samples' differences."""
-        u = np.full_like(phi, speed)
-        senses = np.column_stack([self.table[k].ev(u, phi) for k in range(len(self.names))])
+        senses = self.sense_table.ev(speed, phi)
         for name, angle in (("roll_rate", "roll"), ("steer_rate", "steer")):
             k, a = self.names.index(name), self.names.index(angle)
             senses[:, k] = np.gradient(senses[:, a], dt) if phi.size > 1 else 0.0
         return senses
 
+    @cached_property
+    def _pieces(self) -> tuple[np.ndarray, list]:
+        """The path's breakpoints and each piece's coefficients as floats, [piece][x|y][4]
+        (highest power first)."""
+        return self.path.x, self.path.c.transpose(1, 2, 0).tolist()
+
+    def on_path(self, s: float) -> tuple[tuple, tuple, tuple]:
+        """The path's point, first and second derivative in s (ISO, 2-tuples) at s, from
+        its cubic pieces (the last one beyond its end)."""
+        breaks, pieces = self._pieces
+        i = min(max(int(np.searchsorted(breaks, s, side="right")) - 1, 0), len(pieces) - 1)
+        h = s - float(breaks[i])
+        out = []
+        for a, b, c, d in pieces[i]:
+            out.append((((a * h + b) * h + c) * h + d, (3.0 * a * h + 2.0 * b) * h + c,
+                        6.0 * a * h + 2.0 * b))
+        (x, x1, x2), (y, y1, y2) = out
+        return (x, y), (x1, y1), (x2, y2)
+
     def project(self, point, s0: float) -> float:
         """The arc length s (m) of the path point nearest ``point`` (ISO, m), Newton from s0."""
         s, lo, hi = s0, float(self.s[0]), float(self.s[-1])
-        p = np.asarray(point)
+        px, py = float(point[0]), float(point[1])
         for _ in range(PROJECT_ITERATIONS):
-            r = self.path(s) - p
-            d1, d2 = self.path(s, 1), self.path(s, 2)
-            s = min(max(s - float(r @ d1) / float(d1 @ d1 + r @ d2), lo), hi)
+            (x, y), (x1, y1), (x2, y2) = self.on_path(s)
+            rx, ry = x - px, y - py
+            s = min(max(s - (rx * x1 + ry * y1) / (x1 * x1 + y1 * y1 + rx * x2 + ry * y2),
+                        lo), hi)
         return s
 
     def tangent(self, s: float) -> tuple[np.ndarray, float]:
         """The path's point (ISO, m) and heading (ISO, rad) at s."""
-        d1 = self.path(s, 1)
-        return self.path(s), math.atan2(d1[1], d1[0])
+        point, (x1, y1), _ = self.on_path(s)
+        return np.array(point), math.atan2(y1, x1)
 
     def along_all(self, s: np.ndarray, values: np.ndarray) -> np.ndarray:
         """Linear interpolation of the columns of ``values`` at the arc lengths ``s``."""
         return np.column_stack([np.interp(s, self.s, v) for v in values.T])
 
     def along(self, s: float, values: np.ndarray):
-        """Linear interpolation of a signal at s."""
-        return np.interp(s, self.s, values) if values.ndim == 1 else \
-            np.array([np.interp(s, self.s, v) for v in values.T])
+        """Linear interpolation of a signal (or of each column of ``values``) at s, held
+        beyond the grid."""
+        if values.ndim == 1:
+            return np.interp(s, self.s, values)
+        i = int(np.clip(np.searchsorted(self.s, s) - 1, 0, self.s.size - 2))
+        w = min(max((s - self.s[i]) / (self.s[i + 1] - self.s[i]), 0.0), 1.0)
+        return values[i] + w * (values[i + 1] - values[i])

@@ -33,6 +33,7 @@ from moto_exu.manoeuvre.result import ManoeuvreResult
 from moto_exu.multibody import contact
 from moto_exu.multibody.engine import BikeModel, State, strokes
 from moto_exu.multibody.equations import Equations
+from moto_exu.multibody.nodestates import NodeStates
 from moto_exu.multibody.reference import Reference
 from moto_exu.multibody.result import COLUMNS, RideResult
 from moto_exu.multibody.rider import Rider
@@ -62,6 +63,7 @@ OUT = exu.OutputVariableType
 ROLL_LIMIT = 1.2  # rad: a capsize (no Layout has a lean limit; beyond any road machine's)
 MIN_STEP = 2.0 ** -8  # of the step: Exudyn halves a step that fails (a wheel touching down)
 SPECTRAL_RADIUS = 0.9  # generalized-alpha: damps the stiff tyre states' ringing (docs/rider.md)
+NEWTON_RTOL = 1e-6  # Newton's relative tolerance: its error a fiftieth of the step's (rider.md)
 
 
 
@@ -117,6 +119,7 @@ class _Pilot:
     failure: str = ""
     error: BaseException | None = None
     next_time: float = 0.0
+    reader: NodeStates | None = None  # the nodes' kinematics for the tyres' contacts
 
     def __call__(self, mbs, t: float) -> bool:
         # Exudyn calls with the step's end time; the state is its start (halved steps too)
@@ -152,7 +155,7 @@ class _Pilot:
         s_now = float(np.interp(now + ref.t[0], ref.t, ref.s))  # where the manoeuvre is
         lag = float(np.interp(s_now, ref.s, ref.sigma) - np.interp(self.s, ref.s, ref.sigma))
         u_ref = float(np.interp(s_now, ref.s, ref.u))
-        contacts = elastic_contacts(self.model)
+        contacts = elastic_contacts(self.model, self.reader)
         loads = tyre_loads(contacts)
         drive = self.rider.speed_law.torques(
             float(np.interp(s_now, ref.s, ref.Bf)), float(np.interp(s_now, ref.s, ref.Br)),
@@ -228,24 +231,22 @@ class _Pilot:
         return not self.failure
 
 
-def elastic_contacts(model: BikeModel) -> dict | None:
+def elastic_contacts(model: BikeModel, states: NodeStates | None = None) -> dict | None:
     """Each elastic tyre's contact and loads at the current configuration, front and rear:
     (:class:`moto_exu.multibody.contact.TorusContact`, :class:`~moto_exu.multibody.contact.
-    ElasticLoads` with the lateral-force state); None on rigid contacts."""
+    ElasticLoads` with the lateral-force state), in Python floats (the loads' own
+    functions); None on rigid contacts. ``states``: the model's nodes' reader, kept by a
+    caller that asks at every sample."""
+    wheels = {name: getattr(model.layout, name) for name in ("front_wheel", "rear_wheel")}
+    if any(w.elastic is None for w in wheels.values()):
+        return None
+    snap = (states or NodeStates(model.nodes.values())).get(model.mbs)
     out = {}
-    z = np.asarray(model.mbs.systemData.GetODE1Coordinates(configuration=CUR))
-    for name in ("front_wheel", "rear_wheel"):
-        wheel = getattr(model.layout, name)
-        if wheel.elastic is None:
-            return None
-        node = model.nodes[name]
-        hub = [np.asarray(model.mbs.GetNodeOutput(node, kind, configuration=CUR))
-               for kind in (OUT.Position, OUT.Velocity, OUT.RotationMatrix,
-                            OUT.AngularVelocity)]
-        hub[2] = hub[2].reshape(3, 3)
-        c = contact.torus_contact(*hub, wheel.radius, wheel.crown)
-        lateral = float(z[model.mbs.GetNodeODE1Index(model.tyre_nodes[name])])
-        out[name] = c, contact.elastic_loads(c, lateral, wheel.tyre, wheel.elastic)
+    for name, wheel in wheels.items():
+        c = contact.torus_contact_floats(snap.nodes[model.nodes[name]], wheel.radius,
+                                         wheel.crown)
+        lateral = snap.ode1[model.mbs.GetNodeODE1Index(model.tyre_nodes[name])]
+        out[name] = c, contact.elastic_loads_floats(c, lateral, wheel.tyre, wheel.elastic)
     return out
 
 
@@ -286,7 +287,8 @@ def ride(model: BikeModel, rider: Rider, manoeuvre, *, track: Track | None = Non
     speed and roll (plus ``roll_offset``). ``track``: the offset ``n`` from its centre line
     is then its projection (else the path's own offset plus the deviation); ``integrator``
     (default: generalized-alpha with spectral radius :data:`SPECTRAL_RADIUS`, a failed step
-    halved down to ``dt * MIN_STEP``, Newton's Jacobian renewed every step). Raises
+    halved down to ``dt * MIN_STEP``, Newton's Jacobian renewed every step, its relative
+    tolerance :data:`NEWTON_RTOL`). Raises
     :class:`RideFailure` on a capsize, off the road, or a failed step."""
     ratio = rider.dt / dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
@@ -301,7 +303,8 @@ def ride(model: BikeModel, rider: Rider, manoeuvre, *, track: Track | None = Non
     masses = body_masses(layout)
     pilot = _Pilot(model=model, rider=rider, ref=ref, roll_limit=roll_limit,
                    masses=masses, s=float(ref.s[0]),
-                   pitch_index=plane_names(model).index("pitch_rear_frame") - 1)
+                   pitch_index=plane_names(model).index("pitch_rear_frame") - 1,
+                   reader=NodeStates(model.nodes.values()))
     mbs = model.mbs
     _set_state(mbs, state0)
     clock = time.process_time()
@@ -311,7 +314,8 @@ def ride(model: BikeModel, rider: Rider, manoeuvre, *, track: Track | None = Non
     solver = exu.MainSolverImplicitSecondOrder()
     try:
         integrator = integrator or Integrator(min_step=dt * MIN_STEP, jacobian_per_step=True,
-                                              spectral_radius=SPECTRAL_RADIUS)
+                                              spectral_radius=SPECTRAL_RADIUS,
+                                              newton_rtol=NEWTON_RTOL)
         ok = solver.SolveSystem(mbs, settings(n_steps * dt, n_steps, integrator))
         reason = "" if ok else (solver.GetErrorString() or "the solver returned False")
     except exu.SolverError as exc:

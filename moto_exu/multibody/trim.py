@@ -42,10 +42,17 @@ from moto_exu.multibody.turn import TrimError
 
 TRIM_TOL = 1e-8  # 1/s^2, m/s^2, m, 1 (force per unit load): residual of a steady turn
 FREE_ITERATIONS = 40  # Gauss-Newton steps of a steady turn on elastic tyres
+FREE_TOL = 1e-2 * TRIM_TOL  # their stop: a hundredth of the tolerance (rounding: ~1e-11)
 FREE_STEP = 1e-8  # m, rad, rad/s, 1: forward differences (inside the tyres' sag)
 CONTINUATION = 4  # halvings of the step in roll from the neighbouring turns
 LEANED = 1e-6  # rad: a neighbouring turn leaned less is straight running (no roll to scale)
 UP = np.array([1.0, 0.0, 0.0])  # engine axes: x up, y forward, z left
+
+
+def _about_up(rate: float, r: np.ndarray) -> np.ndarray:
+    """``rate UP x r``: the velocity (m/s) at ``r`` (m) of a turn at ``rate`` (rad/s) about
+    the engine's up axis (np.cross costs ten times more on one 3-vector)."""
+    return rate * np.array([0.0, -r[2], r[1]])
 
 
 @dataclass(frozen=True)
@@ -180,7 +187,7 @@ class _TurnEquations(_Constrained):
             @ model.steer_axis
         com = model.coordinates("rear_frame")[:3]
         # the layout's yaw rate is about down: about the engine's up it is -omega
-        centripetal = np.cross(-omega * UP, s.v[com])
+        centripetal = _about_up(-omega, s.v[com])
         rates = self.eq.rates(s)[self.z]
         sigma = np.array([w.tyre.sigma for w in (self.layout.rear_wheel,
                                                  self.layout.front_wheel)])
@@ -296,7 +303,7 @@ class _FreeTurn(_Constrained):
         v = np.zeros(model.n_ode2)
         for name in model.nodes:
             idx = model.coordinates(name)
-            v[idx[:3]] = v_com + np.cross(-omega * UP, position[name] - com)
+            v[idx[:3]] = v_com + _about_up(-omega, position[name] - com)
             v[idx[3]] = -omega
         v[self.spin_index] = spins
         z = np.zeros(model.n_ode1)
@@ -311,7 +318,7 @@ class _FreeTurn(_Constrained):
         omega = float(y[nq + 2])
         for name in model.nodes:
             idx = model.coordinates(name)[:3]
-            target[idx] = np.cross(-omega * UP, s.v[idx])
+            target[idx] = _about_up(-omega, s.v[idx])
         sigma = np.array([w.tyre.sigma for w in (model.layout.rear_wheel,
                                                  model.layout.front_wheel)])
         force = self.eq.rates(s)[self.z] * sigma / self.speed / self.loads
@@ -325,7 +332,8 @@ class _FreeTurn(_Constrained):
             return np.full(self.model.n_ode2, np.inf)
 
     def solve(self, near) -> tuple[np.ndarray, State, float]:
-        """Gauss-Newton with a kept Jacobian (the chord method) and a halving line search."""
+        """Gauss-Newton with a kept Jacobian (the chord method) and a halving line search,
+        to a residual below :data:`FREE_TOL` (or a step below 1e-12)."""
         y = self.guess(near)
         r, jac = self._trial(y), None
         if not np.isfinite(r).all():
@@ -345,7 +353,7 @@ class _FreeTurn(_Constrained):
             if np.linalg.norm(r_new) > 0.1 * norm:
                 jac = None
             r = r_new
-            if np.abs(step).max() < 1e-12:
+            if np.abs(step).max() < 1e-12 or np.abs(r).max() < FREE_TOL:
                 break
         return y, self.state(y), float(np.abs(r).max())
 
