@@ -2,12 +2,15 @@
 motorcycle and the reference motorcycle (aprilia_250_1998, elastic tyres).
 
     python scripts/bench_multibody.py [--runs 5] [--cases ride_5s,benchmark_11_speeds,...]
+    python scripts/bench_multibody.py --cases reference_lap_ride,mugello_lap_ride --runs 3
     python scripts/bench_multibody.py --study
 
 Each case in ``CASES`` is a name and a setup (untimed: builds the model, the state) that
 returns the timed call; the script prints the median wall and CPU time (time.process_time:
 the fairer figure on a shared machine) of ``--runs`` calls, and for a ride (``aprilia_ride``)
-the medians of its CPU per simulated second, steps and Newton iterations. ``--study`` prints
+the medians of its CPU per simulated second, steps and Newton iterations. The whole laps'
+rides (the lap planned and the rider designed untimed; minutes each) run only when named.
+``--study`` prints
 the numbers of docs/benchmarks-multibody.md, "Nonlinear ride: energy and self-stability":
 the integrator options and steps (energy error, contact height drift, constraint residuals at
 the end, Newton iterations) and the decay or growth of perturbed rides against the linearised
@@ -23,7 +26,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from moto_exu import load_bike
+from moto_exu import ManoeuvreSettings, load_bike, load_track, solve_manoeuvre
+from moto_exu.multibody import follow
 from moto_exu.multibody.engine import build, straight_running
 from moto_exu.multibody.equations import Equations, velocity_rows
 from moto_exu.multibody.linearise import linearise
@@ -41,6 +45,7 @@ from moto_exu.multibody.simulate import (
 )
 from moto_exu.multibody.stability import root_locus
 from moto_exu.multibody.vehicle import load_vehicle
+from moto_exu.reproduction.full_ride import RIDEABLE_MIN_LOAD
 from moto_exu.track import canonical
 
 VEHICLE = "meijaard_2007"
@@ -93,6 +98,19 @@ def _aprilia_ride() -> Callable[[], object]:
     return lambda: ride(model, rider, man, track=track, t_end=RIDE_TIME)
 
 
+def _lap_ride(track_name: str, mode: str, u0: float | None) -> Callable[[], object]:
+    """The reference motorcycle rides a lap planned with the main job's rideable margin
+    (``RIDEABLE_MIN_LOAD`` on each tyre), a periodic lap once around from its steadiest
+    sample; the plan and the rider (designed for it) untimed."""
+    bike = load_bike(REFERENCE)
+    track = load_track(track_name)
+    settings = ManoeuvreSettings(mode=mode, u0=u0, min_load=RIDEABLE_MIN_LOAD)
+    man = follow.as_ridden(solve_manoeuvre(track, bike, settings))
+    model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
+    rider = follow.rider_for(model, bike, man)
+    return lambda: ride(model, rider, man, track=track)
+
+
 def _aprilia_locus() -> Callable[[], object]:
     """The reference motorcycle on elastic tyres at 5, 6, ..., 75 m/s: at each speed the driven
     equilibrium (sag, spins, drive torque) and the linearisation (the CLI's whole job)."""
@@ -107,7 +125,11 @@ CASES: list[tuple[str, Callable[[], Callable[[], object]]]] = [
     ("sharp_50_speeds", _sharp_50),
     ("aprilia_locus", _aprilia_locus),
     ("aprilia_ride", _aprilia_ride),
+    # whole laps (minutes each; only when named in --cases)
+    ("reference_lap_ride", lambda: _lap_ride("simple_circuit", "open", 72.0)),
+    ("mugello_lap_ride", lambda: _lap_ride("mugello", "lap", None)),
 ]
+LAPS = ("reference_lap_ride", "mugello_lap_ride")
 
 
 def timed(fn: Callable[[], object], runs: int) -> tuple[float, float, list[float], list]:
@@ -214,7 +236,7 @@ def study_stability(model) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
-    ap.add_argument("--cases", default=",".join(name for name, _ in CASES))
+    ap.add_argument("--cases", default=",".join(name for name, _ in CASES if name not in LAPS))
     ap.add_argument("--study", action="store_true", help="print the docs' tables instead")
     args = ap.parse_args()
     if args.study:
