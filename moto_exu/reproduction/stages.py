@@ -6,7 +6,8 @@ Stages (each cached by a hash of its inputs; ``force`` recomputes):
 2. inplane: the Exudyn engine for the reference and the three design variants, the
    hand-written engine for the reference, and the comparison of the two engines;
 3. road: beyond the paper, the full Mugello lap on its 3D road (``mugello_3d``) against its
-   level twin (moto_exu.road_study), with the in-plane analysis over both;
+   level twin (moto_exu.road_study, solved in a process of its own beside the 3D lap), with
+   the in-plane analysis over both;
 4. multibody: the 3D engine against the benchmarks' independent linear models, the reference
    motorcycle's root locus;
 5. ride: the reference motorcycle's full multibody model rides the reference manoeuvre with
@@ -129,15 +130,51 @@ def _road_problem(quick: bool):
     return track, level_twin(track), settings
 
 
+def _road_case(d: Path, name: str, quick: bool, bike, start: float) -> dict[str, float]:
+    """One case of the road stage (``"road"``: the 3D lap, ``"level"``: its twin) solved into
+    ``d / name`` and driven through the Exudyn in-plane engine; ``start``: the main job's
+    start (wall clock). Returns the wall times (s)."""
+    from moto_exu.manoeuvre.solver import ManoeuvreProblem
+
+    t0 = time.perf_counter() - (time.time() - start)
+    track, level, settings = _road_problem(quick)
+    tr = {"road": track, "level": level}[name]
+    t1 = time.perf_counter()
+    res = ManoeuvreProblem(tr, settings).solve(bike)
+    res.save(d / name)
+    times = {name: time.perf_counter() - t1}
+    _log(f"road: {tr.name} {settings.mode} {res.lap_time:.3f} s "
+         f"({res.meta['iterations']} iterations, {times[name]:.1f} s)", t0)
+    times.update(_road_inplane(d, name, "exudyn", bike, t0))
+    return times
+
+
+def _road_inplane(d: Path, name: str, engine: str, bike, t0: float) -> dict[str, float]:
+    """The in-plane ``engine`` driven by the road case ``name``'s manoeuvre (read back from
+    ``d``) into ``d / inplane-{engine}-{name}``; returns its wall time (s)."""
+    from moto_exu.inplane.engines import simulate
+    from moto_exu.manoeuvre.result import ManoeuvreResult
+
+    t1 = time.perf_counter()
+    man = ManoeuvreResult.load(d / name)
+    key = f"inplane-{engine}-{name}"
+    simulate(bike, man, engine=engine, variant="reference").save(d / key)
+    wall = time.perf_counter() - t1
+    _log(f"road: in-plane {engine} on {name} in {wall:.1f} s", t0)
+    return {key: wall}
+
+
 def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
     """The 3D road against its level twin for the Table 2 sweep's motorcycle: both manoeuvres,
     then Exudyn over both and the hand-written engine over the 3D one; returns the 3D track
-    and the results by name."""
-    from moto_exu.inplane.engines import simulate
+    and the results by name. The level twin is solved in a process of its own beside the 3D
+    lap (the machine's second core, shared with the ride stage)."""
+    import concurrent.futures
+    import multiprocessing
+
     from moto_exu.inplane.result import InplaneResult
     from moto_exu.manoeuvre.problem import model_fingerprint
     from moto_exu.manoeuvre.result import ManoeuvreResult
-    from moto_exu.manoeuvre.solver import ManoeuvreProblem
 
     track, level, settings = _road_problem(quick)
     d = out / "road"
@@ -147,22 +184,13 @@ def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
     if _cached(d, key, force):
         _log("road: reused (inputs unchanged)", t0)
     else:
-        times = {}
-        for name, tr in names.items():
-            t1 = time.perf_counter()
-            res = ManoeuvreProblem(tr, settings).solve(bike)
-            res.save(d / name)
-            times[name] = time.perf_counter() - t1
-            _log(f"road: {tr.name} {settings.mode} {res.lap_time:.3f} s "
-                 f"({res.meta['iterations']} iterations, {times[name]:.1f} s)", t0)
-        for engine, name in (("exudyn", "road"), ("exudyn", "level"), ("handwritten", "road")):
-            t1 = time.perf_counter()
-            man = ManoeuvreResult.load(d / name)
-            simulate(bike, man, engine=engine, variant="reference").save(
-                d / f"inplane-{engine}-{name}")
-            times[f"inplane-{engine}-{name}"] = time.perf_counter() - t1
-            _log(f"road: in-plane {engine} on {name} in {times[f'inplane-{engine}-{name}']:.1f}"
-                 " s", t0)
+        start = time.time() - (time.perf_counter() - t0)  # the main job's start, wall clock
+        with concurrent.futures.ProcessPoolExecutor(
+                1, mp_context=multiprocessing.get_context("spawn")) as pool:
+            twin = pool.submit(_road_case, d, "level", quick, bike, start)
+            times = _road_case(d, "road", quick, bike, start)
+            times.update(_road_inplane(d, "road", "handwritten", bike, t0))
+            times.update(twin.result())
         _mark(d, key, wall_s=times)
     results = {name: ManoeuvreResult.load(d / name) for name in names}
     results.update({f"inplane-{e}-{n}": InplaneResult.load(d / f"inplane-{e}-{n}")
