@@ -182,6 +182,21 @@ def test_loads_kept_per_state_are_not_stale(model):
     assert np.array_equal(again, np.concatenate([eq_fresh.forces(a), eq_fresh.rates(a)]))
 
 
+def test_loads_after_a_change_of_the_tyre_states_alone_are_fresh(model):
+    """At state a after a state differing only in the tyre states (the nodes' kinematics and
+    contact geometry then kept), the right-hand side equals that of a model that saw a only."""
+    a = _disturbed(model, 7)
+    b = State(q=a.q, v=a.v, z=a.z + 150.0)
+    model.inputs.update(steer_torque=2.0, drive_torque=30.0, brake_front=4.0, brake_rear=1.0)
+    eq = Equations(model)
+    eq.forces(b), eq.rates(b)
+    again = np.concatenate([eq.forces(a), eq.rates(a)])
+    fresh = build(model.layout, steer_input=True, drive_input=True)
+    fresh.inputs.update(model.inputs)
+    eq_fresh = Equations(fresh)
+    assert np.array_equal(again, np.concatenate([eq_fresh.forces(a), eq_fresh.rates(a)]))
+
+
 def test_loads_follow_the_inputs_at_an_unchanged_state(model):
     """New inputs at the same state give the right-hand side of a model built with them."""
     s = _disturbed(model, 6)

@@ -331,13 +331,16 @@ def add_elastic(mbs, road: int, hub: int, node: int, wheel: Wheel, radius: float
     key = ("elastic", node)
 
     # Exudyn asks for the loads and the rate at one state in turn: the kinematics and loads
-    # are computed once per state (the snapshot's memo)
+    # are computed once per state (the snapshot's memo), the contact once per node state
     def at(snap: ns.Snapshot) -> tuple[TorusContact, ElasticLoads]:
         found = snap.memo.get(key)
         if found is None:
             if not index:
                 index.append(mbs.GetNodeODE1Index(state))
-            c = torus_contact_floats(snap.nodes[node], wheel.radius, wheel.crown)
+            c = snap.geometry.get(key)
+            if c is None:
+                c = snap.geometry[key] = torus_contact_floats(snap.nodes[node], wheel.radius,
+                                                              wheel.crown)
             found = snap.memo[key] = (c, elastic_loads_floats(c, snap.ode1[index[0]], law, el))
         return found
 

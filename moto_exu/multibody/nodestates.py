@@ -8,7 +8,9 @@ on 3-vectors, was most of a ride's time. :class:`NodeStates` reads the system's 
 position, velocity, rotation matrix and angular velocity as Python floats from its
 reference coordinates (Tait-Bryan x-y-z: ``R = Rx(a) Ry(b) Rz(c)``, ``omega = G(a, b)
 (a', b', c')``, Exudyn's own definitions). :attr:`Snapshot.memo` holds what a load computed at
-that state, shared by the callbacks that need it (force, torque, rate).
+that state, shared by the callbacks that need it (force, torque, rate); a state that differs
+from the last in the ODE1 coordinates alone (Exudyn's differences for their Jacobian) keeps
+its nodes and :attr:`Snapshot.geometry` (a tyre's contact).
 """
 
 from __future__ import annotations
@@ -56,11 +58,14 @@ class Node:
 @dataclass
 class Snapshot:
     """The nodes (by their number) and the ODE1 coordinates at one state; ``memo`` for the
-    loads' own results at it."""
+    loads' own results at it, ``geometry`` for what depends on the nodes alone (shared by
+    the snapshots of the same coordinates and velocities, e.g. Exudyn's differences in the
+    ODE1 coordinates)."""
 
     nodes: dict
     ode1: list
     memo: dict = field(default_factory=dict)
+    geometry: dict = field(default_factory=dict)
 
 
 def _node(ref, q, v, i: int) -> Node:
@@ -114,22 +119,35 @@ class NodeStates:
         z = data.GetODE1Coordinates(CUR).tolist()
         key = (q, v, z)
         if key != self._key:
-            nodes = {n: _node(ref, q, v, i) for n, (i, ref) in self._indices(mbs).items()}
-            self._key, self._snapshot = key, Snapshot(nodes=nodes, ode1=z)
+            self._indices(mbs)
+            self._key, self._snapshot = key, self._new(q, v, z, self._nodes_of)
         return self._snapshot
+
+    def _nodes_of(self, q: list, v: list) -> dict:
+        return {n: _node(ref, q, v, i) for n, (i, ref) in self._index.items()}
+
+    def _nodes_in_order(self, q: list, v: list) -> dict:
+        return {n: _node(self._index[n][1], q, v, 6 * k) for k, n in enumerate(self.numbers)}
+
+    def _new(self, q: list, v: list, z: list, nodes_of) -> Snapshot:
+        """A snapshot at (q, v, z); the nodes and their geometry those of the last snapshot
+        when only z differs (the same lists of floats: the same nodes)."""
+        last = self._snapshot
+        if last is not None and self._key is not None and self._key[0] == q and \
+                self._key[1] == v:
+            return Snapshot(nodes=last.nodes, ode1=z, geometry=last.geometry)
+        return Snapshot(nodes=nodes_of(q, v), ode1=z)
 
     def of(self, mbs, q: list, v: list) -> Snapshot:
         """The snapshot at the nodes' coordinates ``q`` and velocities ``v`` (lists, the
         nodes in :attr:`numbers` order, six each) and ``mbs``'s current ODE1 coordinates."""
-        index = self._indices(mbs)
+        self._indices(mbs)
         z = self._system_data(mbs).GetODE1Coordinates(CUR).tolist()
-        key = (q, v, z) if self._system_order else None
-        if key is None or key != self._key:
-            nodes = {n: _node(index[n][1], q, v, 6 * k) for k, n in enumerate(self.numbers)}
-            snap = Snapshot(nodes=nodes, ode1=z)
-            if key is None:
-                return snap
-            self._key, self._snapshot = key, snap
+        if not self._system_order:
+            return Snapshot(nodes=self._nodes_in_order(q, v), ode1=z)
+        key = (q, v, z)
+        if key != self._key:
+            self._key, self._snapshot = key, self._new(q, v, z, self._nodes_in_order)
         return self._snapshot
 
 
