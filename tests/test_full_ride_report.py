@@ -40,3 +40,18 @@ def test_arriving_late_by_more_than_half_a_percent_misses_the_time_target():
     """3 m behind at 50 m/s: 0.06 s, 0.6 % of the 10 s manoeuvre."""
     rows = _rows(_outcome(_finished(0.1, 0.01, 3.0), _Plan, "ride"))
     assert rows["elapsed time against the manoeuvre's"] == "no"
+
+
+def test_a_missed_deviation_is_traced_from_where_it_last_changed_sign():
+    """Deviation +0.1 m up to s = 100 m, then down to -0.6 m at s = 300 m and back: the
+    report's account of it starts at the first sample past the sign change."""
+    stage = _finished(0.0, 0.01, 0.0)
+    s = stage["ride"].arrays["s"]
+    stage["ride"].arrays["deviation"] = np.where(s <= 100.0, 0.1,
+                                                 -0.6 * np.exp(-((s - 300.0) / 120.0) ** 2))
+    text = _outcome(stage, _Plan, "ride")
+    assert "builds up from s = 105 m to s = 300 m" in text
+
+
+def test_a_met_deviation_is_not_traced():
+    assert "builds up" not in _outcome(_finished(0.3, 0.01, 0.0), _Plan, "ride")

@@ -357,9 +357,30 @@ def _outcome(stage: dict, man, folder: str) -> str:
                         for a, b, c, ok in rows])
     return (f"The ride finished ({ride.meta['t_end']:.2f} s of {duration:.2f} s; "
             f"`{folder}/ride.csv`, recording `{folder}/ride.rrd`):\n\n{table}\n\n"
-            f"The rider's steering torque peaks at {s['max_steer_torque']:.0f} N m (RMS "
+            + ("" if s["max_deviation"] <= 0.5 else _deviation_story(ride) + " ")
+            + f"The rider's steering torque peaks at {s['max_steer_torque']:.0f} N m (RMS "
             f"{s['rms_steer_torque']:.0f} N m; `{folder}/figures/ride_steering.png` beside "
             "Fig. 6).")
+
+
+def _deviation_story(ride) -> str:
+    """How the largest deviation built up: from where the deviation last had the other sign
+    (or the start) to its peak, the roll error's range and the speed and front load there."""
+    dev = np.asarray(ride.deviation)
+    k = int(np.argmax(np.abs(dev)))
+    other = np.nonzero(np.sign(dev[:k + 1]) != np.sign(dev[k]))[0]
+    j = int(other[-1]) + 1 if other.size else 0
+    span = slice(j, k + 1)
+    roll = ride.roll_error[span]
+    text = (f"The largest deviation builds up from s = {ride.s[j]:.0f} m to s = "
+            f"{ride.s[k]:.0f} m ({ride.t[k] - ride.t[j]:.2f} s), the machine's roll "
+            f"{roll.min():+.3f} to {roll.max():+.3f} rad from the plan's there, its speed "
+            f"from {ride.u[j]:.1f} to {ride.u[k]:.1f} m/s")
+    if "Nf" in ride.arrays and np.isfinite(ride.arrays["Nf"][span]).all():
+        nf = ride.arrays["Nf"][span]
+        text += f", its front load {nf.min():.0f}-{nf.max():.0f} N"
+    return text + (": the rider's designs are linearised about steady turns at a constant "
+                   "speed, without the load transfer of braking or driving (docs/rider.md).")
 
 
 def _rideable_paragraph(rideable: dict | None, man) -> str:
