@@ -47,6 +47,9 @@ def parse(argv=None) -> argparse.Namespace:
                    help="casadi's convexify_strategy: regularize, eigen-reflect, eigen-clip")
     a.add_argument("--margin", type=float, default=None, help="convexify_margin")
     a.add_argument("--no-expand", action="store_true", help="keep the MX graph")
+    a.add_argument("--scale", action="append", default=[], metavar="NAME=FACTOR",
+                   help="multiply one of the problem's scales (model.Scales: u, force, "
+                        "jerk, ...) by FACTOR for the fatrop solve (repeatable)")
     a.add_argument("--ipopt-stagewise", action="store_true",
                    help="solve the stage-wise NLP with IPOPT instead (a check of the ordering)")
     a.add_argument("--cache", default=os.path.join("out", "fatrop_probe"),
@@ -91,6 +94,23 @@ def ipopt_solution(prob, bike, cache: str) -> dict:
     return out
 
 
+def rescaled(prob, factors: list[str]):
+    """The problem's transcription, or the same OCP and mesh with some of its scales
+    multiplied (``NAME=FACTOR`` items)."""
+    import dataclasses
+
+    from moto_exu.manoeuvre.model import Scales
+    from moto_exu.manoeuvre.problem import build_ocp
+    from moto_exu.manoeuvre.transcription import Transcription
+
+    if not factors:
+        return prob.tr
+    sc = Scales()
+    change = {k: getattr(sc, k) * float(v) for k, v in (f.split("=", 1) for f in factors)}
+    ocp = build_ocp(prob.track, prob.settings, dataclasses.replace(sc, **change))
+    return Transcription(ocp, prob.mesh, prob.settings.degree)
+
+
 def main(argv=None) -> int:
     """One probe in a child process, stopped after ``--time-limit`` seconds."""
     import multiprocessing as mp
@@ -131,7 +151,8 @@ def run(a: argparse.Namespace) -> dict:
     ref = ipopt_solution(prob, bike, a.cache)
     p = prob.parameters(bike)
     t0 = time.perf_counter()
-    sw = stagewise(prob.tr)
+    tr = rescaled(prob, a.scale)
+    sw = stagewise(tr)
     fopts = dict(kv.split("=", 1) for kv in a.opt)
     fopts = {k: _value(v) for k, v in fopts.items()}
     iface = {}
@@ -148,7 +169,8 @@ def run(a: argparse.Namespace) -> dict:
     else:
         solver = fatrop_solver(sw, fopts, expand=not a.no_expand, **iface)
     build = time.perf_counter() - t0
-    z0 = sw.from_transcription(ref["w"] if a.start == "ipopt" else prob.initial_guess(bike))
+    w0 = ref["w"] if a.start == "ipopt" else prob.initial_guess(bike)
+    z0 = sw.from_transcription(tr.pack(*prob.tr.unpack(w0)))
     args = {"x0": z0, "p": p, "lbx": sw.lbx, "ubx": sw.ubx, "lbg": sw.lbg, "ubg": sw.ubg}
     if a.duals and a.start == "ipopt":
         args["lam_g0"] = sw.multipliers_from_transcription(ref["lam_g"])
@@ -166,16 +188,20 @@ def run(a: argparse.Namespace) -> dict:
         os.dup2(saved, 1)
         os.close(log)
     st = solver.stats()
-    w = sw.to_transcription(np.array(sol["x"]).ravel())
-    X, _ = prob.tr.unpack(w)
+    X, U = tr.unpack(sw.to_transcription(np.array(sol["x"]).ravel()))
+    w = prob.tr.pack(X, U)
     lap = float(X[OCP_STATES.index("t"), -1] - X[OCP_STATES.index("t"), 0])
     ref_obj = float(ref["obj"])
     return {
         "track": a.track, "start": a.start, "duals": a.duals, "options": fopts,
-        "interface": iface, "expand": not a.no_expand, "ipopt_stagewise": a.ipopt_stagewise,
+        "interface": iface, "scale": a.scale, "expand": not a.no_expand,
+        "ipopt_stagewise": a.ipopt_stagewise,
         "variables": int(sw.nlp["x"].numel()), "constraints": int(sw.nlp["g"].numel()),
         "build_s": round(build, 2), "success": bool(st["success"]),
         "status": st["return_status"], "iterations": int(st.get("iter_count", -1)),
+        "fatrop_flag": st.get("fatrop", {}).get("return_flag"),
+        "fatrop_times_s": {k: round(v, 2) for k, v in st.get("fatrop", {}).items()
+                           if k.endswith("_time")},
         "wall_s": round(wall, 2), "cpu_s": round(cpu, 2), "objective": float(sol["f"]),
         "lap_time_s": lap, "ipopt_lap_time_s": float(ref["lap"]),
         "lap_minus_ipopt_s": lap - float(ref["lap"]),

@@ -19,11 +19,13 @@ def bike():
 
 @pytest.fixture(scope="module")
 def problem():
-    """A short open bend on an 8 m mesh (14 intervals)."""
+    """A short open bend on an 8 m mesh (14 intervals); the reference path (nothing to
+    compile: the transcription is the same)."""
     strip = build_strip([Straight(40.0), Clothoid(10.0, 1 / 50.0), Arc(25.0, 1 / 50.0),
                          Clothoid(10.0, 0.0), Straight(25.0)], width_left=5.0, width_right=5.0,
                         name="bend", ds=1.0)
-    return ManoeuvreProblem(strip, ManoeuvreSettings(mode="open", u0=30.0, mesh_step=8.0))
+    return ManoeuvreProblem(strip, ManoeuvreSettings(mode="open", u0=30.0, mesh_step=8.0),
+                            solver="reference")
 
 
 @pytest.fixture(scope="module")
@@ -115,7 +117,8 @@ def test_hessian_fits_the_stage_blocks(sw):
 
 
 def test_periodic_lap_is_refused():
-    prob = ManoeuvreProblem(canonical.circle(), ManoeuvreSettings(mode="lap", mesh_step=50.0))
+    prob = ManoeuvreProblem(canonical.circle(), ManoeuvreSettings(mode="lap", mesh_step=50.0),
+                            solver="reference")
     with pytest.raises(ValueError, match="periodic"):
         stagewise(prob.tr)
 
