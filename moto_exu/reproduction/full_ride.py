@@ -188,26 +188,26 @@ def variants_table(folder: Path) -> str:
 def start_stage_ride(out: Path, man_dir: Path, spec, quick: bool, force: bool, t0: float):
     """:func:`stage_ride` in a process of its own beside the main job's other stages (the
     second core); returns a handle whose ``result()`` is the stage's dict, read back from its
-    files (the ride's poses are in its recording)."""
-    import concurrent.futures
+    files (the ride's poses are in its recording). The process is a ``multiprocessing.Pool``
+    worker: an interrupted main job terminates it on its way out instead of waiting for it."""
     import multiprocessing
 
     start = time.time() - (time.perf_counter() - t0)  # the main job's start, wall clock
-    pool = concurrent.futures.ProcessPoolExecutor(
-        1, mp_context=multiprocessing.get_context("spawn"))
-    future = pool.submit(_stage_ride_process, out, man_dir, spec, quick, force, start)
-    pool.shutdown(wait=False)
-    return _Pending(future, out / "ride")
+    pool = multiprocessing.get_context("spawn").Pool(1)
+    pending = pool.apply_async(_stage_ride_process, (out, man_dir, spec, quick, force, start))
+    pool.close()
+    return _Pending(pending, pool, out / "ride")
 
 
 class _Pending:
     """A ride stage running in another process."""
 
-    def __init__(self, future, folder: Path):
-        self.future, self.folder = future, folder
+    def __init__(self, pending, pool, folder: Path):
+        self.pending, self.pool, self.folder = pending, pool, folder
 
     def result(self) -> dict:
-        self.future.result()  # re-raises the stage's error
+        self.pending.get()  # re-raises the stage's error
+        self.pool.join()
         return _load(self.folder)
 
 

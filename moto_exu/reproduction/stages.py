@@ -169,7 +169,6 @@ def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
     then Exudyn over both and the hand-written engine over the 3D one; returns the 3D track
     and the results by name. The level twin is solved in a process of its own beside the 3D
     lap (the machine's second core, shared with the ride stage)."""
-    import concurrent.futures
     import multiprocessing
 
     from moto_exu.inplane.result import InplaneResult
@@ -185,12 +184,12 @@ def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
         _log("road: reused (inputs unchanged)", t0)
     else:
         start = time.time() - (time.perf_counter() - t0)  # the main job's start, wall clock
-        with concurrent.futures.ProcessPoolExecutor(
-                1, mp_context=multiprocessing.get_context("spawn")) as pool:
-            twin = pool.submit(_road_case, d, "level", quick, bike, start)
+        # a Pool's exit terminates its worker: an interrupt here does not wait for the twin
+        with multiprocessing.get_context("spawn").Pool(1) as pool:
+            twin = pool.apply_async(_road_case, (d, "level", quick, bike, start))
             times = _road_case(d, "road", quick, bike, start)
             times.update(_road_inplane(d, "road", "handwritten", bike, t0))
-            times.update(twin.result())
+            times.update(twin.get())
         _mark(d, key, wall_s=times)
     results = {name: ManoeuvreResult.load(d / name) for name in names}
     results.update({f"inplane-{e}-{n}": InplaneResult.load(d / f"inplane-{e}-{n}")
