@@ -225,3 +225,33 @@ def test_sigint_while_the_command_line_loads(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert (proc.returncode, err.strip().splitlines(), (tmp_path / "res").exists()) == (
         130, [STOP_LINE.format("SIGINT")], False)
+
+
+@pytest.fixture(scope="module")
+def interrupted_main_job(tmp_path_factory):
+    """The quick main job sent SIGTERM once its in-plane stage has started: the ride stage
+    runs in its own process then (for another half a minute and more)."""
+    d = tmp_path_factory.mktemp("reproduce")
+    proc = subprocess.Popen([sys.executable, "-m", "moto_exu.cli", "reproduce", "--quick",
+                             "--out", str(d / "out")], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=d,
+                            preexec_fn=_default_signals)
+    for line in proc.stdout:
+        if "inplane:" in line:
+            break
+    proc.send_signal(signal.SIGTERM)
+    t0 = time.time()
+    out, _ = proc.communicate(timeout=120)
+    return proc.returncode, out.strip().splitlines(), time.time() - t0
+
+
+@pytest.mark.slow  # the quick main job's sweep and first in-plane run: > 10 s
+def test_interrupted_main_job_exits_143(interrupted_main_job):
+    assert interrupted_main_job[0] == 143
+
+
+@pytest.mark.slow
+def test_interrupted_main_job_does_not_wait_for_its_ride_stage(interrupted_main_job):
+    """Its worker processes are terminated on the way out (the ride stage would run on for
+    tens of seconds and write its files)."""
+    assert interrupted_main_job[2] < 10.0
