@@ -16,6 +16,10 @@ This is the layout of casadi's fatrop interface with ``structure_detection = "ma
 (``structure``): the gap's coefficient of ``x_{k+1}`` is exactly 1, and no constraint nor
 Hessian entry couples two stages. Boundary rows must each depend on the first or on the last
 state only (an open manoeuvre); a periodic lap couples the two and is refused.
+
+Measured on the Mugello part (docs/numerics.md, "fatrop, diagnosed"): fatrop converges on it
+from IPOPT's solution with a linearly decreasing barrier parameter, not from the quasi-steady
+guess, and each of its iterations costs more than IPOPT's with MUMPS.
 """
 
 from __future__ import annotations
