@@ -50,21 +50,37 @@ class Stop(KeyboardInterrupt):
         return 128 + self.signum
 
 
+REDELIVER_S = 1e-3  # s: a signal lost in a finalizer comes again this much later
+
+
 class Signals:
     """SIGINT and SIGTERM raise :class:`Stop` while installed (a context manager): in Python
     code at once; inside IPOPT, CasADi turns it into IPOPT's stop, and ``received`` tells the
     caller that the solver's SolveStopped was this interrupt, and CasADi's own warning of it
     on stderr is left out (the command prints one line). A SIGINT ignored by the parent (a
-    background job of a non-interactive shell) stays ignored."""
+    background job of a non-interactive shell) stays ignored. A signal that arrives while
+    Python runs a finalizer or a weak reference's callback, where it ignores exceptions, is
+    delivered again at once outside it (``sys.unraisablehook``), so it is never lost."""
 
     def __init__(self) -> None:
         self.received: int | None = None
         self._old: dict = {}
         self._stderr = None
+        self._hook = None
 
     def _handler(self, signum, frame) -> None:
         self.received = signum
         raise Stop(signum)
+
+    def _unraisable(self, info) -> None:
+        if isinstance(info.exc_value, Stop):  # the handler again, once out of the finalizer
+            threading.Timer(REDELIVER_S, self._redeliver, (info.exc_value.signum,)).start()
+        else:
+            self._hook(info)
+
+    def _redeliver(self, signum: int) -> None:
+        if self._old:  # still installed (a command that has ended is not stopped)
+            os.kill(os.getpid(), signum)
 
     def __enter__(self) -> Signals:
         if threading.current_thread() is not threading.main_thread():
@@ -74,13 +90,17 @@ class Signals:
                 continue
             self._old[sig] = signal.signal(sig, self._handler)
         self._stderr, sys.stderr = sys.stderr, _WithoutInterruptWarning(sys.stderr)
+        self._hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
         return self
 
     def __exit__(self, *exc) -> None:
         for sig, old in self._old.items():
             signal.signal(sig, old)
+        self._old = {}
         if self._stderr is not None:
             sys.stderr = self._stderr
+        if self._hook is not None:
+            sys.unraisablehook = self._hook
 
 
 class _WithoutInterruptWarning:

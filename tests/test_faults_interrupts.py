@@ -255,3 +255,24 @@ def test_interrupted_main_job_does_not_wait_for_its_ride_stage(interrupted_main_
     """Its worker processes are terminated on the way out (the ride stage would run on for
     tens of seconds and write its files)."""
     assert interrupted_main_job[2] < 10.0
+
+
+
+def test_a_stop_lost_in_a_finalizer_is_delivered_again():
+    """Python ignores an exception raised in a finalizer or a weak reference's callback and
+    hands it to ``sys.unraisablehook``; there a lost stop is sent again, so the command still
+    stops."""
+    import types
+
+    from moto_exu import outputs
+
+    stopped = False
+    with outputs.Signals():
+        try:
+            sys.unraisablehook(types.SimpleNamespace(exc_value=outputs.Stop(signal.SIGINT)))
+            deadline = time.time() + 2.0
+            while time.time() < deadline:
+                pass
+        except outputs.Stop:
+            stopped = True
+    assert stopped
