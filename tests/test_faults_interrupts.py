@@ -276,3 +276,35 @@ def test_a_stop_lost_in_a_finalizer_is_delivered_again():
         except outputs.Stop:
             stopped = True
     assert stopped
+
+
+def _new_session_with_default_signals() -> None:
+    os.setsid()  # its own process group: a terminal's Ctrl-C reaches every process in it
+    _default_signals()
+
+
+@pytest.fixture(scope="module")
+def ctrl_c_main_job(tmp_path_factory):
+    """The quick main job and its worker processes sent SIGINT together (a terminal's Ctrl-C)
+    once its in-plane stage has started."""
+    d = tmp_path_factory.mktemp("reproduce_ctrl_c")
+    proc = subprocess.Popen([sys.executable, "-m", "moto_exu.cli", "reproduce", "--quick",
+                             "--out", str(d / "out")], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=d,
+                            preexec_fn=_new_session_with_default_signals)
+    for line in proc.stdout:
+        if "inplane:" in line:
+            break
+    os.killpg(proc.pid, signal.SIGINT)
+    out, _ = proc.communicate(timeout=120)
+    return proc.returncode, out
+
+
+@pytest.mark.slow  # the quick main job's sweep and first in-plane run: > 10 s
+def test_ctrl_c_on_the_main_job_exits_130(ctrl_c_main_job):
+    assert ctrl_c_main_job[0] == 130
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_the_main_job_prints_no_traceback_from_its_workers(ctrl_c_main_job):
+    assert "Traceback" not in ctrl_c_main_job[1]

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moto_exu import __version__
+from moto_exu import __version__, outputs
 from moto_exu.multibody.result import RideResult
 from moto_exu.reproduction.stage_cache import RECORD, cached, log, mark
 from moto_exu.sweep.spec import digest
@@ -193,7 +193,7 @@ def start_stage_ride(out: Path, man_dir: Path, spec, quick: bool, force: bool, t
     import multiprocessing
 
     start = time.time() - (time.perf_counter() - t0)  # the main job's start, wall clock
-    pool = multiprocessing.get_context("spawn").Pool(1)
+    pool = multiprocessing.get_context("spawn").Pool(1, initializer=outputs.ignore_stop_signals)
     pending = pool.apply_async(_stage_ride_process, (out, man_dir, spec, quick, force, start))
     pool.close()
     return _Pending(pending, pool, out / "ride")

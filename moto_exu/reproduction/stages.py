@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moto_exu import __version__
+from moto_exu import __version__, outputs
 from moto_exu.reproduction.stage_cache import cached as _cached
 from moto_exu.reproduction.stage_cache import log as _log
 from moto_exu.reproduction.stage_cache import mark as _mark
@@ -185,7 +185,8 @@ def stage_road(out: Path, bike, quick: bool, force: bool, t0: float) -> tuple:
     else:
         start = time.time() - (time.perf_counter() - t0)  # the main job's start, wall clock
         # a Pool's exit terminates its worker: an interrupt here does not wait for the twin
-        with multiprocessing.get_context("spawn").Pool(1) as pool:
+        with multiprocessing.get_context("spawn").Pool(
+                1, initializer=outputs.ignore_stop_signals) as pool:
             twin = pool.apply_async(_road_case, (d, "level", quick, bike, start))
             times = _road_case(d, "road", quick, bike, start)
             times.update(_road_inplane(d, "road", "handwritten", bike, t0))
