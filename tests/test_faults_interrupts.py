@@ -227,18 +227,23 @@ def test_sigint_while_the_command_line_loads(tmp_path):
         130, [STOP_LINE.format("SIGINT")], False)
 
 
-@pytest.fixture(scope="module")
-def interrupted_main_job(tmp_path_factory):
-    """The quick main job sent SIGTERM once its in-plane stage has started: the ride stage
-    runs in its own process then (for another half a minute and more)."""
-    d = tmp_path_factory.mktemp("reproduce")
+def _main_job_in_its_inplane_stage(d, preexec_fn):
+    """The quick main job (output merged) once its in-plane stage has started: the ride
+    stage runs in its own process then (for another half a minute and more)."""
     proc = subprocess.Popen([sys.executable, "-m", "moto_exu.cli", "reproduce", "--quick",
                              "--out", str(d / "out")], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, cwd=d,
-                            preexec_fn=_default_signals)
+                            stderr=subprocess.STDOUT, text=True, cwd=d, preexec_fn=preexec_fn)
     for line in proc.stdout:
         if "inplane:" in line:
             break
+    return proc
+
+
+@pytest.fixture(scope="module")
+def interrupted_main_job(tmp_path_factory):
+    """The quick main job sent SIGTERM once its in-plane stage has started."""
+    proc = _main_job_in_its_inplane_stage(tmp_path_factory.mktemp("reproduce"),
+                                          _default_signals)
     proc.send_signal(signal.SIGTERM)
     t0 = time.time()
     out, _ = proc.communicate(timeout=120)
@@ -255,7 +260,6 @@ def test_interrupted_main_job_does_not_wait_for_its_ride_stage(interrupted_main_
     """Its worker processes are terminated on the way out (the ride stage would run on for
     tens of seconds and write its files)."""
     assert interrupted_main_job[2] < 10.0
-
 
 
 def test_a_stop_lost_in_a_finalizer_is_delivered_again():
@@ -287,14 +291,8 @@ def _new_session_with_default_signals() -> None:
 def ctrl_c_main_job(tmp_path_factory):
     """The quick main job and its worker processes sent SIGINT together (a terminal's Ctrl-C)
     once its in-plane stage has started."""
-    d = tmp_path_factory.mktemp("reproduce_ctrl_c")
-    proc = subprocess.Popen([sys.executable, "-m", "moto_exu.cli", "reproduce", "--quick",
-                             "--out", str(d / "out")], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, cwd=d,
-                            preexec_fn=_new_session_with_default_signals)
-    for line in proc.stdout:
-        if "inplane:" in line:
-            break
+    proc = _main_job_in_its_inplane_stage(tmp_path_factory.mktemp("reproduce_ctrl_c"),
+                                          _new_session_with_default_signals)
     os.killpg(proc.pid, signal.SIGINT)
     out, _ = proc.communicate(timeout=120)
     return proc.returncode, out

@@ -169,32 +169,31 @@ def test_chain_run_in_floats_equals_chain_run():
                                                                 strict=True)) < TOL
 
 
-def test_loads_kept_per_state_are_not_stale(model):
-    """The right-hand side at state a after state b equals that of a model that saw a only."""
-    a, b = _disturbed(model, 4), _disturbed(model, 5)
-    model.inputs.update(steer_torque=3.0, drive_torque=40.0, brake_front=5.0, brake_rear=2.0)
+def _after_and_fresh(model, a: State, b: State) -> tuple[np.ndarray, np.ndarray]:
+    """The right-hand side (forces, rates) at ``a`` right after one at ``b``, and that of a
+    fresh model with the same inputs that saw ``a`` only."""
     eq = Equations(model)
     eq.forces(b), eq.rates(b)
     again = np.concatenate([eq.forces(a), eq.rates(a)])
     fresh = build(model.layout, steer_input=True, drive_input=True)
     fresh.inputs.update(model.inputs)
     eq_fresh = Equations(fresh)
-    assert np.array_equal(again, np.concatenate([eq_fresh.forces(a), eq_fresh.rates(a)]))
+    return again, np.concatenate([eq_fresh.forces(a), eq_fresh.rates(a)])
+
+
+def test_loads_kept_per_state_are_not_stale(model):
+    """The right-hand side at state a after state b equals that of a model that saw a only."""
+    a, b = _disturbed(model, 4), _disturbed(model, 5)
+    model.inputs.update(steer_torque=3.0, drive_torque=40.0, brake_front=5.0, brake_rear=2.0)
+    assert np.array_equal(*_after_and_fresh(model, a, b))
 
 
 def test_loads_after_a_change_of_the_tyre_states_alone_are_fresh(model):
     """At state a after a state differing only in the tyre states (the nodes' kinematics and
     contact geometry then kept), the right-hand side equals that of a model that saw a only."""
     a = _disturbed(model, 7)
-    b = State(q=a.q, v=a.v, z=a.z + 150.0)
     model.inputs.update(steer_torque=2.0, drive_torque=30.0, brake_front=4.0, brake_rear=1.0)
-    eq = Equations(model)
-    eq.forces(b), eq.rates(b)
-    again = np.concatenate([eq.forces(a), eq.rates(a)])
-    fresh = build(model.layout, steer_input=True, drive_input=True)
-    fresh.inputs.update(model.inputs)
-    eq_fresh = Equations(fresh)
-    assert np.array_equal(again, np.concatenate([eq_fresh.forces(a), eq_fresh.rates(a)]))
+    assert np.array_equal(*_after_and_fresh(model, a, State(q=a.q, v=a.v, z=a.z + 150.0)))
 
 
 def test_loads_follow_the_inputs_at_an_unchanged_state(model):

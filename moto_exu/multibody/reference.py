@@ -40,7 +40,6 @@ class Reference:
     senses: np.ndarray  # (s, senses): the rider's reference senses
     defect: np.ndarray  # rad/s, the course-rate defect w = u (kappa_trim - kappa_path)
     kappa: np.ndarray  # 1/m, the path's curvature, > 0 right
-    table: dict  # the rider's steady-turn splines of (speed, roll)
     names: tuple[str, ...]  # the rider's senses
     sense_table: JointSpline  # the steady turns' senses of (speed, roll), together
 
@@ -86,7 +85,7 @@ class Reference:
         return cls(s=s, path=path, sigma=sigma, t=t, u=u, phi=phi, n=at("n", np.zeros_like(s)),
                    w_left=at("w_left", wide), w_right=at("w_right", wide), Bf=Bf, Br=Br,
                    steer_torque=torque, senses=senses, defect=defect, kappa=kappa,
-                   table=table, names=tuple(rider.names), sense_table=sense_table)
+                   names=tuple(rider.names), sense_table=sense_table)
 
     def lateral_ahead(self, speed: float, phi: np.ndarray, dt: float) -> np.ndarray:
         """(N, senses): the steady turns' senses at ``speed`` (m/s, now's) and the
