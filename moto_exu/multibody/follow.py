@@ -24,6 +24,8 @@ from moto_exu.multibody.motorcycle import motorcycle_layout
 from moto_exu.multibody.result import LapStabilityResult, RideResult
 from moto_exu.multibody.ride import ride
 from moto_exu.multibody.rider import Rider, design_rider
+from moto_exu.multibody.speed_law import SpeedLaw
+from moto_exu.multibody.trim import turn_kind
 
 SPEED_STEP = 5.0  # m/s, the rider's design speeds
 ROLL_STEP = 0.2  # rad, the rider's design rolls and the feed-forward table's
@@ -67,20 +69,38 @@ def rider_grid(manoeuvre, t_end: float | None = None, *others
 
 
 def rider_for(model, bike, manoeuvre, progress: Progress | None = None,
-              t_end: float | None = None, others=()) -> Rider:
+              t_end: float | None = None, others=(), braked_designs: bool = False) -> Rider:
     """The virtual rider of ``model`` (built with steer and drive inputs) for a manoeuvre
     (its first ``t_end`` s) and the whole of any ``others``, with the motorcycle file's
-    speed-loop gains (``inplane.ctrl_kp``, ``ctrl_kd``, ``ctrl_rear_grip``)."""
+    speed-loop gains (``inplane.ctrl_kp``, ``ctrl_kd``, ``ctrl_rear_grip``);
+    ``braked_designs``: also designs about braked turns up to the manoeuvres' hardest front
+    braking (elastic tyres; measured, not the default: docs/rider.md)."""
     speeds, rolls = rider_grid(manoeuvre, t_end, *others)
     ip = bike.inplane
     clock = time.process_time()
+    law = SpeedLaw.of(model.layout, ip.ctrl_kp, ip.ctrl_kd, rear_grip=ip.ctrl_rear_grip)
+    brake = hardest_front_brake(law, manoeuvre, *others) \
+        if braked_designs and turn_kind(model) == "elastic" else 0.0
     rider = design_rider(model, speeds, rolls, kp=ip.ctrl_kp, kd=ip.ctrl_kd,
-                         design_rolls=rolls, rear_grip=ip.ctrl_rear_grip, eq=Equations(model))
+                         design_rolls=rolls, rear_grip=ip.ctrl_rear_grip, eq=Equations(model),
+                         brake_front=brake)
     if progress is not None:
+        braked = [d for level in rider.braked for row in level for d in row if d is not None]
+        extra = f", {len(braked)} designs braked (up to {brake:.0f} N m)" if braked else ""
         progress(f"rider: {speeds.size} speeds {speeds[0]:g}-{speeds[-1]:g} m/s x "
-                 f"{rolls.size} rolls to {rolls[-1]:.1f} rad "
+                 f"{rolls.size} rolls to {rolls[-1]:.1f} rad{extra} "
                  f"({time.process_time() - clock:.0f} s CPU)")
     return rider
+
+
+def hardest_front_brake(law: SpeedLaw, *manoeuvres) -> float:
+    """The largest front brake torque (N m) the speed law's feed-forward gives for the
+    manoeuvres' rim forces (``Bf``, ``Br``; no tracking errors), at their speeds and rolls:
+    the braked designs' level (docs/rider.md)."""
+    return max((law.torques(bf, br, 0.0, 0.0, u, u, p)[1]
+                for man in manoeuvres
+                for bf, br, u, p in zip(man.Bf, man.Br, man.u, man.phi, strict=True)),
+               default=0.0)
 
 
 def ride_manoeuvre(manoeuvre, bike, track=None, *, t_end: float | None = None,

@@ -140,18 +140,6 @@ class _Pilot:
         point, tangent = ref.tangent(self.s)
         y = r.senses(point, tangent)
         phi_ref = float(np.interp(self.s, ref.s, ref.phi))
-        gains = self.rider.gains(r.speed, phi_ref)
-        here = float(np.interp(self.s, ref.s, ref.t))  # the manoeuvre's time at the machine
-        steps = np.arange(self.rider.horizon(r.speed) + 1)
-        ahead = np.interp(here + self.rider.dt * steps, ref.t, ref.s)
-        rolls = np.interp(ahead, ref.s, ref.phi)
-        parts = (float(ref.along(self.s, ref.steer_torque)),  # feed-forward: steady turn
-                 -float(gains @ (y - ref.along(self.s, ref.senses))),  # feedback
-                 self.rider.path_torque(r.speed, rolls[:-1],  # the path ahead
-                                        np.interp(ahead[:-1], ref.s, ref.defect))
-                 + self.rider.reference_torque(r.speed, rolls, ref.lateral_ahead(
-                     r.speed, rolls, self.rider.dt)))  # and the reference's changes ahead
-        torque = sum(parts)
         s_now = float(np.interp(now + ref.t[0], ref.t, ref.s))  # where the manoeuvre is
         lag = float(np.interp(s_now, ref.s, ref.sigma) - np.interp(self.s, ref.s, ref.sigma))
         u_ref = float(np.interp(s_now, ref.s, ref.u))
@@ -161,6 +149,19 @@ class _Pilot:
             float(np.interp(s_now, ref.s, ref.Bf)), float(np.interp(s_now, ref.s, ref.Br)),
             lag, u_ref - r.forward_speed, u_ref, r.forward_speed, r.roll,
             self.pitch_balance(contacts))
+        brake = drive[1]  # the steering designs' schedule: the front brake applied now
+        gains = self.rider.gains(r.speed, phi_ref, brake)
+        here = float(np.interp(self.s, ref.s, ref.t))  # the manoeuvre's time at the machine
+        steps = np.arange(self.rider.horizon(r.speed) + 1)
+        ahead = np.interp(here + self.rider.dt * steps, ref.t, ref.s)
+        rolls = np.interp(ahead, ref.s, ref.phi)
+        parts = (float(ref.along(self.s, ref.steer_torque)),  # feed-forward: steady turn
+                 -float(gains @ (y - ref.along(self.s, ref.senses))),  # feedback
+                 self.rider.path_torque(r.speed, rolls[:-1],  # the path ahead
+                                        np.interp(ahead[:-1], ref.s, ref.defect), brake)
+                 + self.rider.reference_torque(r.speed, rolls, ref.lateral_ahead(
+                     r.speed, rolls, self.rider.dt), brake))  # the reference's changes ahead
+        torque = sum(parts)
         inputs = self.model.inputs
         inputs["steer_torque"] = torque
         inputs["drive_torque"], inputs["brake_front"], inputs["brake_rear"] = drive

@@ -18,7 +18,9 @@ the engine's own steady turn at the manoeuvre's speed and roll::
   the steer-torque column), less its neutral directions (the contact heights, the wheels'
   spin angles, the shift along the path), with the speed law's speed feedback closed and
   Bryson's weights (:class:`Weights`); full-state gains written on the senses, designed on
-  a (speed, roll) grid and interpolated;
+  a (speed, roll) grid and interpolated; optionally (elastic tyres) also about the
+  quasi-steady braked turns (:func:`moto_exu.multibody.trim.braked_turn`) up to the
+  manoeuvre's hardest front braking, interpolated in the front brake torque applied;
 - ``Kw_i``: the LQ preview gains (the same Riccati solution) on the course-rate defect ahead,
   ``w = U (kappa_trim(U, phi_ref) - kappa_path)``: how much faster the steady turn at the
   manoeuvre's roll turns than the path does.
@@ -53,8 +55,16 @@ from moto_exu.multibody.senses import (
     sense_names,
 )
 from moto_exu.multibody.speed_law import SpeedLaw
-from moto_exu.multibody.trim import Straight, Trim, steady_turn, straight_equilibrium, turn_kind
+from moto_exu.multibody.trim import (
+    Straight,
+    Trim,
+    braked_turn,
+    steady_turn,
+    straight_equilibrium,
+    turn_kind,
+)
 from moto_exu.multibody.turn import TrimError
+from moto_exu.tyre import longitudinal_adherence
 
 RIDER_DT = 0.01  # s, the rider's sample time (zero-order hold), docs/rider.md
 LATERAL_TOL = 0.5  # m, Bryson: the largest acceptable offset from the path
@@ -64,6 +74,7 @@ PREVIEW_TOL = 0.01  # 1, the preview's truncated tail relative to its full sum
 PREVIEW_MAX = 5.0  # s, the longest preview
 SENSE_STEP = 1e-6  # reduced-state units, central differences of the senses
 INVARIANCE_TOL = 1e-8  # relative: the neutral directions' image under A must vanish
+BRAKE_LEVELS = (0.5, 1.0)  # the braked designs' brakes, fractions of the hardest's
 UP = np.array([1.0, 0.0, 0.0])  # engine axes: x up, y forward, z left
 
 
@@ -222,7 +233,13 @@ class LateralDesign:
     K: np.ndarray  # (1, n): tau = -K x
     gains: np.ndarray  # (senses,): tau = -gains . (y - y_ref), N m per sense unit
     preview: np.ndarray  # (N,): tau -= preview . w[k:k+N], N m per rad/s
-    trim: Trim | None = None  # the steady turn it was designed about (None: straight)
+    trim: Trim | None = None  # the steady (or braked) turn it was designed about (None:
+    # straight running)
+
+    @property
+    def brake_front(self) -> float:
+        """The front brake torque (N m) of the braked turn it was designed about, else 0."""
+        return self.trim.brake_front if self.trim is not None else 0.0
 
     def poles(self) -> np.ndarray:
         """The closed loop's eigenvalues as continuous rates, log(z) / dt, 1/s."""
@@ -357,16 +374,22 @@ def _motion_directions(model: BikeModel, s0: State, yaw_rate: float, masses) -> 
 
 def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
               roll: float = 0.0, weights: Weights = Weights(), dt: float = RIDER_DT,
-              near=(), straight: Straight | None = None) -> LateralDesign:
+              near=(), straight: Straight | None = None, brake_front: float = 0.0,
+              turn: Trim | None = None, braked_near: Trim | None = None) -> LateralDesign:
     """The steering design at ``speed`` (m/s) and ``roll`` (rad, >= 0) from the engine's
     linearisation about straight running or the steady turn there (``near``: turns solved
     at lower rolls, first guesses; ``straight``: the straight running on elastic tyres when
-    already solved), with the speed law's speed feedback closed."""
+    already solved), with the speed law's speed feedback closed. With ``brake_front`` (N m)
+    about the quasi-steady braked turn instead (frozen in time: its shift along the path is
+    not neutral; ``turn``: the steady turn there when already solved; ``braked_near``: a
+    braked turn at a lower roll, the first guess)."""
     trim = None
-    if roll == 0.0:
+    if roll == 0.0 and not brake_front:
         s0, yaw = _straight(model, eq, speed, straight), 0.0
     else:
-        trim = steady_turn(model, speed, roll, eq, near, straight)
+        trim = turn or steady_turn(model, speed, roll, eq, near, straight)
+        if brake_front:
+            trim = braked_turn(model, trim, brake_front, eq, straight, braked_near)
         s0, yaw = trim.state, -trim.yaw_rate  # about the engine's up
     masses = body_masses(model.layout)
     lin = linearise(model, s0, eq, yaw_rate=yaw, inputs=("steer_torque", "drive_torque"))
@@ -384,8 +407,8 @@ def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
     A_open = basis.T @ lin.A @ basis
     A = A_open - law.speed_gain * np.outer(basis.T @ lin.B[:, 1], speed_row)
     neutral = motion[:, :3]
-    if np.abs(lin.A @ neutral).max() > INVARIANCE_TOL * np.abs(lin.A).max() * \
-            np.abs(neutral).max():
+    if not brake_front and np.abs(lin.A @ neutral).max() > INVARIANCE_TOL * \
+            np.abs(lin.A).max() * np.abs(neutral).max():
         raise RiderError(f"{model.layout.name}: the spins and the shift along the path are "
                          f"not neutral at {speed} m/s, roll {roll} rad")
     B, E = basis.T @ lin.B[:, :1], basis.T @ motion[:, 3:]
@@ -406,7 +429,10 @@ def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
 
 @dataclass(frozen=True)
 class Rider:
-    """Steering designs on a (speed, roll) grid, the steady-turn table and the speed law."""
+    """Steering designs on a (speed, roll) grid, the steady-turn table and the speed law;
+    optionally designs about braked turns on the same grid at several brake levels,
+    interpolated piecewise linearly in the front brake torque from each point's unbraked
+    design (0 N m) through its braked ones."""
 
     vehicle: str
     names: tuple[str, ...]
@@ -414,6 +440,7 @@ class Rider:
     table: FeedforwardTable
     speed_law: SpeedLaw
     lateral: int  # how many senses are lateral (odd under the mirror)
+    braked: tuple = ()  # [level][speed][roll]: LateralDesign, or None where there is none
 
     @property
     def dt(self) -> float:
@@ -430,10 +457,33 @@ class Rider:
         """The design rolls, rad (>= 0)."""
         return np.array([d.roll for d in self.designs[0]])
 
-    def point_designs(self, speed: float, rolls: np.ndarray
+    def point_designs(self, speed: float, rolls: np.ndarray, brake: float = 0.0
                       ) -> list[tuple[LateralDesign, np.ndarray]]:
         """[(design, weights)]: the designs around ``speed`` (m/s) and each of ``|rolls|``
-        (rad) with their bilinear weights, one per roll (held beyond the grid)."""
+        (rad) with their bilinear weights, one per roll (held beyond the grid); with a front
+        brake torque ``brake`` (N m) each point's weight split between the two of its designs
+        whose brakes bracket it (the unbraked one at 0 N m; held beyond the hardest)."""
+        points = self._grid_points(speed, rolls)
+        if brake <= 0.0 or not self.braked:
+            return [(self.designs[sp][b], w) for sp, b, w in points]
+        out = []
+        for sp, b, w in points:
+            out += [(d, w * g) for d, g in self._brake_weights(sp, b, brake)]
+        return out
+
+    def _brake_weights(self, sp: int, b: int, brake: float) -> list:
+        """[(design, weight)] at the grid point (sp, b) for the front brake ``brake`` (N m)."""
+        ladder = [self.designs[sp][b]] + sorted(
+            (lv[sp][b] for lv in self.braked if lv[sp][b] is not None),
+            key=lambda d: d.brake_front)
+        for lo, hi in zip(ladder[:-1], ladder[1:], strict=True):
+            if brake < hi.brake_front:
+                f = (brake - lo.brake_front) / (hi.brake_front - lo.brake_front)
+                return [(d, g) for d, g in ((lo, 1.0 - f), (hi, f)) if g > 0.0]
+        return [(ladder[-1], 1.0)]
+
+    def _grid_points(self, speed: float, rolls: np.ndarray) -> list:
+        """[(speed index, roll index, bilinear weights per roll)] around ``speed``, |rolls|."""
         i, j, wi = _bracket(self.speeds, speed)
         grid, a = self.rolls, np.abs(np.asarray(rolls, dtype=float))
         if grid.size == 1:
@@ -443,15 +493,18 @@ class Rider:
             wk = np.clip((a - grid[k]) / (grid[k + 1] - grid[k]), 0.0, 1.0)
             at = [np.where(k == b, 1.0 - wk, 0.0) + np.where(k + 1 == b, wk, 0.0)
                   for b in range(grid.size)]
-        return [(self.designs[sp][b], ws * w) for sp, ws in ((i, 1.0 - wi), (j, wi))
+        return [(sp, b, ws * w) for sp, ws in ((i, 1.0 - wi), (j, wi))
                 if ws > 0.0 for b, w in enumerate(at) if w.any()]
 
     def horizon(self, speed: float) -> int:
         """The longest preview (samples) of the designs around ``speed`` (m/s)."""
         i, j, _ = _bracket(self.speeds, speed)
-        return max(d.preview.size for row in (self.designs[i], self.designs[j]) for d in row)
+        rows = [self.designs[i], self.designs[j]]
+        rows += [lv[k] for lv in self.braked for k in (i, j)]
+        return max(d.preview.size for row in rows for d in row if d is not None)
 
-    def reference_torque(self, speed: float, rolls: np.ndarray, senses: np.ndarray) -> float:
+    def reference_torque(self, speed: float, rolls: np.ndarray, senses: np.ndarray,
+                         brake: float = 0.0) -> float:
         """The preview torque (N m) of the reference ahead: the steady turns' ``senses``
         (N + 1, senses) at the rider's samples from now at ``speed`` (m/s, held; its sense,
         the one after the lateral ones, does not count) and the manoeuvre's ``rolls`` (N + 1,
@@ -459,32 +512,37 @@ class Rider:
         the designs at the roll of sample i (:attr:`LateralDesign.sense_rows`, mirrored for a
         negative roll): on a reference of one design's steady turns the LQ preview
         :meth:`LateralDesign.reference_torque` itself, and a roll reversal is previewed with
-        the designs of the rolls it passes through, not with the one of now."""
+        the designs of the rolls it passes through, not with the one of now; ``brake``: the
+        front brake torque now (N m, :meth:`point_designs`)."""
         n = senses.shape[0] - 1
         dy = np.diff(senses, axis=0)
         dy[:, self.lateral] = 0.0
         dy[:, self.lateral:] *= np.where(np.asarray(rolls[:n]) < 0.0, -1.0, 1.0)[:, None]
         total = 0.0
-        for d, w in self.point_designs(speed, rolls[:n]):
+        for d, w in self.point_designs(speed, rolls[:n], brake):
             m = min(d.sense_rows.shape[0], n)
             total += float(np.sum(w[:m, None] * d.sense_rows[:m] * dy[:m]))
         return total
 
-    def path_torque(self, speed: float, rolls: np.ndarray, defect: np.ndarray) -> float:
+    def path_torque(self, speed: float, rolls: np.ndarray, defect: np.ndarray,
+                    brake: float = 0.0) -> float:
         """The path preview's torque (N m): ``-sum_i Kw_i defect_i`` over the course-rate
         defects ``defect`` (rad/s) at the rider's samples ahead, each weighed by the
-        designs at the manoeuvre's roll there (``rolls``, rad; the mirror leaves Kw)."""
+        designs at the manoeuvre's roll there (``rolls``, rad; the mirror leaves Kw) and the
+        front brake torque now (``brake``, N m, :meth:`point_designs`)."""
         total = 0.0
-        for d, w in self.point_designs(speed, rolls):
+        for d, w in self.point_designs(speed, rolls, brake):
             m = min(d.preview.size, len(rolls))
             total -= float(np.sum(w[:m] * d.preview[:m] * np.asarray(defect)[:m]))
         return total
 
-    def gains(self, speed: float, roll: float = 0.0) -> np.ndarray:
-        """Sense gains at ``speed`` (m/s) and ``roll`` (rad), bilinear between the designs
-        (held beyond them, :meth:`point_designs`). A negative roll is the mirror image: the
-        in-plane gains change sign."""
-        gains = sum(w[0] * d.gains for d, w in self.point_designs(speed, np.array([roll])))
+    def gains(self, speed: float, roll: float = 0.0, brake: float = 0.0) -> np.ndarray:
+        """Sense gains at ``speed`` (m/s), ``roll`` (rad) and the front brake torque
+        ``brake`` (N m), interpolated between the designs (held beyond them,
+        :meth:`point_designs`). A negative roll is the mirror image: the in-plane gains
+        change sign."""
+        gains = sum(w[0] * d.gains
+                    for d, w in self.point_designs(speed, np.array([roll]), brake))
         if roll < 0.0:
             gains = gains.copy()
             gains[self.lateral:] *= -1.0
@@ -501,19 +559,22 @@ def _bracket(grid: np.ndarray, x: float) -> tuple[int, int, float]:
 
 def design_rider(model: BikeModel, speeds, rolls, *, kp: float, kd: float,
                  design_rolls=(0.0,), rear_grip: float = 0.0, weights: Weights = Weights(),
-                 dt: float = RIDER_DT, eq: Equations | None = None) -> Rider:
+                 dt: float = RIDER_DT, eq: Equations | None = None,
+                 brake_front: float = 0.0, brake_levels=BRAKE_LEVELS) -> Rider:
     """The rider of ``model`` (built with steer and drive inputs): the speed law with gains
     ``kp`` (1/s^2), ``kd`` (1/s) and ``rear_grip`` (the in-plane drive's: a motorcycle file's
     ``inplane.ctrl_kp``, ``ctrl_kd``, ``ctrl_rear_grip``); steering designs at ``speeds``
     (m/s) x ``design_rolls`` (rad, from 0); the steady-turn table on ``speeds`` x ``rolls``
-    (rad, from 0)."""
+    (rad, from 0). With ``brake_front`` (N m, elastic tyres) also designs about the braked
+    turns at each point, braked by each of ``brake_levels`` (fractions) of
+    :func:`braked_level` (none where it is zero)."""
     try:
         turn_kind(model)
     except TrimError as exc:
         raise RiderError(str(exc)) from None
     eq = eq or Equations(model)
     law = SpeedLaw.of(model.layout, kp, kd, rear_grip=rear_grip)
-    designs, known = [], {}
+    designs, braked, known = [], [], {}
     for v in speeds:
         row: list[LateralDesign] = []
         near: list[Trim] = []
@@ -526,6 +587,57 @@ def design_rider(model: BikeModel, speeds, rolls, *, kp: float, kd: float,
                 near.append(row[-1].trim)
                 known[float(v), float(phi)] = row[-1].trim
         designs.append(tuple(row))
+        if brake_front:
+            braked.append([_braked_row(model, eq, float(v), law, design_rolls,
+                                       level * brake_front, weights, dt, straight, known)
+                           for level in brake_levels])
     table = FeedforwardTable.build(model, speeds, rolls, eq, known)
+    for name in ("brake_front", "brake_rear"):
+        model.inputs[name] = 0.0
     return Rider(vehicle=model.layout.name, names=sense_names(model), designs=tuple(designs),
-                 table=table, speed_law=law, lateral=lateral_count(model))
+                 table=table, speed_law=law, lateral=lateral_count(model),
+                 braked=tuple(tuple(row[k] for row in braked) for k in range(
+                     len(brake_levels) if braked else 0)))
+
+
+def braked_level(layout, brake_front: float, roll: float) -> float:
+    """The front brake torque (N m) of the braked design at ``roll`` (rad): ``brake_front``
+    scaled by the longitudinal adherence a steady turn there leaves on the front tyre, the
+    friction circle's sqrt(fa^2 - tan^2 roll) / fa (zero where tan roll >= fa)."""
+    fa = layout.front_wheel.elastic.fa
+    return brake_front * longitudinal_adherence(math.tan(abs(roll)), fa) / fa
+
+
+BRAKED_HALVINGS = 3  # a braked turn not found (a suspension at its stop): half the brake
+
+
+def _braked_row(model, eq, speed, law, rolls, brake_front, weights, dt, straight, known
+                ) -> tuple[LateralDesign | None, ...]:
+    """The braked designs at one speed, each braked turn from the last one found."""
+    row, last = [], None
+    for phi in rolls:
+        row.append(_braked_design(model, eq, speed, law, float(phi), brake_front, weights,
+                                  dt, straight, known, last))
+        if row[-1] is not None:
+            last = row[-1].trim
+    return tuple(row)
+
+
+def _braked_design(model, eq, speed, law, roll, brake_front, weights, dt, straight, known,
+                   near: Trim | None = None) -> LateralDesign | None:
+    """The design about the braked turn at (speed, roll) braked by :func:`braked_level`, or
+    by half of it (up to :data:`BRAKED_HALVINGS` times) where that turn is not found (the
+    rear shock topped out, a kink of the model where no linearisation holds); None where
+    the level is 0 N m or no turn is found."""
+    level = braked_level(model.layout, brake_front, roll)
+    if level <= 0.0:
+        return None
+    turn = known.get((speed, roll)) or steady_turn(model, speed, roll, eq, (), straight)
+    known.setdefault((speed, roll), turn)
+    for k in range(BRAKED_HALVINGS + 1):
+        try:
+            return design_at(model, eq, speed, law, roll, weights, dt, (), straight,
+                             level * 0.5 ** k, turn, near)
+        except TrimError:
+            continue
+    return None

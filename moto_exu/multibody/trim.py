@@ -71,6 +71,8 @@ class Trim:
     senses: np.ndarray  # the rider's senses against the turn's own circle (offsets zero)
     residual: float  # largest equation residual left (scaled to units, docs/rider.md)
     unknowns: np.ndarray  # the solver's unknowns (a first guess for a neighbouring turn)
+    brake_front: float = 0.0  # N m, the front brake torque of a braked turn
+    deceleration: float = 0.0  # m/s^2, the centre of mass's, of a braked turn
 
     @property
     def curvature(self) -> float:
@@ -311,11 +313,13 @@ class _FreeTurn(_Constrained):
         return State(q=q, v=v, z=z)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
-        model, nq = self.model, self.q_index.size
-        s = self.state(y)
+        return self._turn_residual(self.state(y), float(y[self.q_index.size + 2]))
+
+    def _turn_residual(self, s: State, omega: float) -> np.ndarray:
+        """The residuals at the state ``s`` turning at ``omega`` (rad/s, layout signs)."""
+        model = self.model
         a = self.accelerations(s)
         target = np.zeros(model.n_ode2)
-        omega = float(y[nq + 2])
         for name in model.nodes:
             idx = model.coordinates(name)[:3]
             target[idx] = _about_up(-omega, s.v[idx])
@@ -356,6 +360,98 @@ class _FreeTurn(_Constrained):
             if np.abs(step).max() < 1e-12 or np.abs(r).max() < FREE_TOL:
                 break
         return y, self.state(y), float(np.abs(r).max())
+
+
+class _BrakedTurn(_FreeTurn):
+    """A steady turn's motion decelerating under a front brake torque, frozen in time (a
+    quasi-steady braked turn, docs/rider.md): the same curvature with every velocity scaled
+    by U(t) / U, so every coordinate's acceleration is the steady turn's plus eps v (eps =
+    U' / U, 1/s); the unknowns are the steady turn's with eps in place of the drive torque
+    (the drive off, the front brake given)."""
+
+    def __init__(self, model: BikeModel, eq: Equations, turn: Trim, brake_front: float,
+                 straight: Straight):
+        super().__init__(model, eq, turn.speed, turn.roll, straight)
+        self.brake_front = brake_front
+
+    def state(self, y: np.ndarray) -> State:
+        s = super().state(y)
+        self.model.inputs.update(drive_torque=0.0, brake_front=self.brake_front,
+                                 brake_rear=0.0)
+        return s
+
+    def rate(self, y: np.ndarray) -> float:
+        """eps, 1/s: the unknown in the drive torque's place (scaled as the torques are)."""
+        return float(y[self.q_index.size + 5]) * BRAKED_RATE
+
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        s = self.state(y)
+        r = super()._turn_residual(s, float(y[self.q_index.size + 2]))
+        r[:self.model.n_ode2] -= self.rate(y) * s.v
+        return r
+
+
+BRAKED_RATE = 0.01  # 1/s per unit of the braked turn's eps unknown
+
+
+def _rate_guess(layout, turn: Trim, brake_front: float) -> float:
+    """eps (1/s) of the whole mass decelerated by the brake and the resistances the steady
+    turn's drive held, over the wheels' unloaded radii (a first guess)."""
+    force = brake_front / (layout.front_wheel.radius + layout.front_wheel.crown) \
+        + turn.drive_torque / (layout.rear_wheel.radius + layout.rear_wheel.crown)
+    return -force / (layout.mass() * turn.speed)
+BRAKE_HALVINGS = 3  # a braked turn too far from the steady one: at half the brake first
+
+
+def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
+                eq: Equations | None = None, straight: Straight | None = None,
+                near: Trim | None = None) -> Trim:
+    """The quasi-steady braked turn of an elastic-tyre ``model`` at the speed, roll and
+    curvature of the steady ``turn`` (:func:`steady_turn`), with the front brake torque
+    ``brake_front`` (N m) and the drive off: its state, steering torque and deceleration
+    (frozen in time, not an equilibrium; docs/rider.md). From ``near`` (a braked turn at the
+    same speed and a lower roll, re-leaned) when given, else from the steady turn, halving
+    the brake first where Gauss-Newton does not converge; TrimError if it still does not."""
+    if turn_kind(model) != "elastic":
+        raise TrimError(f"{model.layout.name}: braked turns need elastic tyres")
+    eq = eq or Equations(model)
+    straight = straight or straight_equilibrium(model, eq, turn.speed)
+
+    def attempt(level: float, y0: np.ndarray, from_steady: bool):
+        solver = _BrakedTurn(model, eq, turn, level, straight)
+        guess = y0.copy()
+        if from_steady:  # the drive torque's slot becomes eps: Newton's law's estimate
+            guess[solver.q_index.size + 5] = _rate_guess(model.layout, turn, level) \
+                / BRAKED_RATE
+        solver.guess = lambda near: guess
+        try:
+            return (solver, *solver.solve(()))
+        except (np.linalg.LinAlgError, exu.ModelError, ValueError):
+            return solver, guess, None, math.inf
+
+    worst = math.inf
+    if near is not None and abs(near.roll) > LEANED:
+        solver = _BrakedTurn(model, eq, turn, brake_front, straight)
+        solver, y, s, worst = attempt(brake_front, solver.guess([near]), False)
+    if not worst < TRIM_TOL:
+        solver, y, s, worst = attempt(brake_front, turn.unknowns, True)
+    if not worst < TRIM_TOL:  # continuation in the brake: T / 2^k up to T
+        y = turn.unknowns
+        for k in range(BRAKE_HALVINGS, -1, -1):
+            solver, y, s, worst = attempt(brake_front * 0.5 ** k, y, k == BRAKE_HALVINGS)
+            if not worst < TRIM_TOL:
+                break
+    if not worst < TRIM_TOL:
+        raise TrimError(f"{model.layout.name}: no braked turn at {turn.speed} m/s, roll "
+                        f"{turn.roll} rad, front brake {brake_front} N m (largest residual "
+                        f"{worst:.2e})")
+    reading = read_state(model, eq, s, body_masses(model.layout))
+    course = math.atan2(reading.velocity[1], reading.velocity[0])
+    return Trim(speed=turn.speed, roll=turn.roll, steer=reading.steer,
+                sideslip=wrap(reading.heading - course), yaw_rate=reading.yaw_rate,
+                steer_torque=float(model.inputs["steer_torque"]), drive_torque=0.0, state=s,
+                senses=reading.senses(reading.com, course), residual=worst, unknowns=y,
+                brake_front=brake_front, deceleration=-solver.rate(y) * turn.speed)
 
 
 class Straight(NamedTuple):
