@@ -177,3 +177,21 @@ def test_braked_turn_from_a_neighbour_is_the_one_from_the_steady_turn(aprilia):
     direct = tm.braked_turn(model, high, 300.0, eq, straight)
     from_neighbour = tm.braked_turn(model, high, 300.0, eq, straight, neighbour)
     assert from_neighbour.steer_torque == pytest.approx(direct.steer_torque, abs=1e-7)
+
+
+def test_no_braking_leaves_the_operating_point(braked_rider):
+    assert braked_rider.braking_offset(40.0, 0.0, 0.0) == (0.0, None)
+
+
+def test_braking_straight_dives_the_front(braked_rider):
+    """The braked designs' operating point at the hardest brake, less straight running: the
+    front frame (steering head, stanchions) lower (the dive; 26.5 mm at 200 N m)."""
+    _, senses = braked_rider.braking_offset(40.0, 0.0, BRAKE)
+    assert senses[braked_rider.names.index("height_front_frame")] < -1e-3
+
+
+def test_braking_straight_asks_no_lateral_offset(braked_rider):
+    """Symmetric: the lateral senses and the torque of the braked straight running are the
+    straight running's."""
+    torque, senses = braked_rider.braking_offset(40.0, 0.0, BRAKE)
+    assert max(abs(torque), np.abs(senses[:braked_rider.lateral]).max()) < 1e-9

@@ -151,12 +151,16 @@ class _Pilot:
             self.pitch_balance(contacts))
         brake = drive[1]  # the steering designs' schedule: the front brake applied now
         gains = self.rider.gains(r.speed, phi_ref, brake)
+        offset_torque, offset_senses = self.rider.braking_offset(r.speed, phi_ref, brake)
+        y_ref = ref.along(self.s, ref.senses)
+        if offset_senses is not None:  # the braked designs' operating point
+            y_ref = y_ref + offset_senses
         here = float(np.interp(self.s, ref.s, ref.t))  # the manoeuvre's time at the machine
         steps = np.arange(self.rider.horizon(r.speed) + 1)
         ahead = np.interp(here + self.rider.dt * steps, ref.t, ref.s)
         rolls = np.interp(ahead, ref.s, ref.phi)
-        parts = (float(ref.along(self.s, ref.steer_torque)),  # feed-forward: steady turn
-                 -float(gains @ (y - ref.along(self.s, ref.senses))),  # feedback
+        parts = (float(ref.along(self.s, ref.steer_torque)) + offset_torque,  # feed-forward
+                 -float(gains @ (y - y_ref)),  # feedback
                  self.rider.path_torque(r.speed, rolls[:-1],  # the path ahead
                                         np.interp(ahead[:-1], ref.s, ref.defect), brake)
                  + self.rider.reference_torque(r.speed, rolls, ref.lateral_ahead(

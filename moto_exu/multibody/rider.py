@@ -36,6 +36,7 @@ Axes: the engine's (x up, y forward, z left); the road plane's (y, z) are the tr
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -235,6 +236,10 @@ class LateralDesign:
     preview: np.ndarray  # (N,): tau -= preview . w[k:k+N], N m per rad/s
     trim: Trim | None = None  # the steady (or braked) turn it was designed about (None:
     # straight running)
+    # a braked design's operating point less the steady turn's at its speed and roll: the
+    # steering torque (N m) and the senses
+    offset_torque: float = 0.0
+    offset_senses: np.ndarray | None = None
 
     @property
     def brake_front(self) -> float:
@@ -536,6 +541,24 @@ class Rider:
             total -= float(np.sum(w[:m] * d.preview[:m] * np.asarray(defect)[:m]))
         return total
 
+    def braking_offset(self, speed: float, roll: float, brake: float
+                       ) -> tuple[float, np.ndarray | None]:
+        """(torque N m, senses): the braked designs' operating points less the steady turns'
+        at ``speed`` (m/s), ``roll`` (rad) and the front brake ``brake`` (N m), weighed as
+        their gains are (mirrored for a negative roll: the lateral ones change sign); (0,
+        None) without braking."""
+        if brake <= 0.0 or not self.braked:
+            return 0.0, None
+        torque, senses = 0.0, np.zeros(len(self.names))
+        for d, w in self.point_designs(speed, np.array([abs(roll)]), brake):
+            if d.offset_senses is not None:
+                torque += w[0] * d.offset_torque
+                senses += w[0] * d.offset_senses
+        if roll < 0.0:
+            torque, senses = -torque, senses.copy()
+            senses[:self.lateral] *= -1.0
+        return torque, senses
+
     def gains(self, speed: float, roll: float = 0.0, brake: float = 0.0) -> np.ndarray:
         """Sense gains at ``speed`` (m/s), ``roll`` (rad) and the front brake torque
         ``brake`` (N m), interpolated between the designs (held beyond them,
@@ -636,8 +659,10 @@ def _braked_design(model, eq, speed, law, roll, brake_front, weights, dt, straig
     known.setdefault((speed, roll), turn)
     for k in range(BRAKED_HALVINGS + 1):
         try:
-            return design_at(model, eq, speed, law, roll, weights, dt, (), straight,
-                             level * 0.5 ** k, turn, near)
+            d = design_at(model, eq, speed, law, roll, weights, dt, (), straight,
+                          level * 0.5 ** k, turn, near)
         except TrimError:
             continue
+        return dataclasses.replace(d, offset_torque=d.trim.steer_torque - turn.steer_torque,
+                                   offset_senses=d.trim.senses - turn.senses)
     return None

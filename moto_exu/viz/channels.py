@@ -139,7 +139,8 @@ RIDE = {
     "stroke_f": ("> 0 compressed", "fork stroke from full extension (NaN without a fork)"),
     "stroke_r": ("> 0 compressed", "rear wheel travel (axle arc) from full extension "
                  "(NaN without a swingarm)"),
-    "torque_ff": ("as steer_torque", "its feed-forward: the steady turn's torque"),
+    "torque_ff": ("as steer_torque", "its feed-forward: the steady turn's torque (with braked "
+                  "designs, their braked turns' offset)"),
     "torque_feedback": ("as steer_torque", "its feedback on the senses' errors"),
     "torque_preview": ("as steer_torque", "its preview of the path and the reference ahead"),
 }
