@@ -46,6 +46,8 @@ FREE_TOL = 1e-2 * TRIM_TOL  # their stop: a hundredth of the tolerance (rounding
 FREE_STEP = 1e-8  # m, rad, rad/s, 1: forward differences (inside the tyres' sag)
 CONTINUATION = 4  # halvings of the step in roll from the neighbouring turns
 LEANED = 1e-6  # rad: a neighbouring turn leaned less is straight running (no roll to scale)
+BRAKED_RATE = 0.01  # 1/s per unit of the braked turn's eps unknown
+BRAKE_HALVINGS = 3  # a braked turn not found from the start: continued from 1/8 of the brake
 UP = np.array([1.0, 0.0, 0.0])  # engine axes: x up, y forward, z left
 
 
@@ -391,16 +393,12 @@ class _BrakedTurn(_FreeTurn):
         return r
 
 
-BRAKED_RATE = 0.01  # 1/s per unit of the braked turn's eps unknown
-
-
 def _rate_guess(layout, turn: Trim, brake_front: float) -> float:
     """eps (1/s) of the whole mass decelerated by the brake and the resistances the steady
     turn's drive held, over the wheels' unloaded radii (a first guess)."""
     force = brake_front / (layout.front_wheel.radius + layout.front_wheel.crown) \
         + turn.drive_torque / (layout.rear_wheel.radius + layout.rear_wheel.crown)
     return -force / (layout.mass() * turn.speed)
-BRAKE_HALVINGS = 3  # a braked turn too far from the steady one: at half the brake first
 
 
 def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
@@ -410,8 +408,9 @@ def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
     curvature of the steady ``turn`` (:func:`steady_turn`), with the front brake torque
     ``brake_front`` (N m) and the drive off: its state, steering torque and deceleration
     (frozen in time, not an equilibrium; docs/rider.md). From ``near`` (a braked turn at the
-    same speed and a lower roll, re-leaned) when given, else from the steady turn, halving
-    the brake first where Gauss-Newton does not converge; TrimError if it still does not."""
+    same speed and a lower roll, re-leaned) when given, else from the steady turn; where
+    Gauss-Newton does not converge from there, by continuation in the brake from an eighth
+    of it (:data:`BRAKE_HALVINGS`); TrimError if it still does not."""
     if turn_kind(model) != "elastic":
         raise TrimError(f"{model.layout.name}: braked turns need elastic tyres")
     eq = eq or Equations(model)
