@@ -45,7 +45,7 @@ def cmd_solve(a: argparse.Namespace) -> int:
         if not a.no_plots:
             from moto_exu.viz.figures import plot_manoeuvre
 
-            plot_manoeuvre(result, tmp / "figures")
+            plot_manoeuvre(result, tmp / "figures", close=True)
             outputs.write_figure_record(tmp / "figures", outputs.manoeuvre_digest(tmp))
         outputs.publish(tmp, out, clear=outputs.SOLVE_OWNS)
     m = result.meta
@@ -142,12 +142,12 @@ def cmd_inplane(a: argparse.Namespace) -> int:
             from moto_exu.viz.figures import plot_engine_comparison, plot_inplane
 
             plot_inplane({v: r for (e, v), r in results.items() if e == a.engine},
-                         tmp / "figures")
+                         tmp / "figures", close=True)
         if comparison is not None:
             print("\n".join(comparison.lines()))
             if not a.no_plots:
                 plot_engine_comparison(results[pair[0]], results[pair[1]],
-                                       tmp / "figures", comparison.tolerances)
+                                       tmp / "figures", comparison.tolerances, close=True)
         if (tmp / "figures").is_dir():
             outputs.write_figure_record(tmp / "figures", digest)
         outputs.publish(tmp, out, clear=clear)
@@ -222,9 +222,9 @@ def cmd_plot(a: argparse.Namespace) -> int:
         outputs.result_track(man, a.result) if need_track else None)  # else Fig. 2's
     overlay = _telemetry(a, man, track)                                # borders from columns
     with outputs.staging(out) as tmp:
-        files = list(plot_manoeuvre(man, tmp, track=track))
+        files = list(plot_manoeuvre(man, tmp, track=track, close=True))
         if overlay is not None:
-            files += plot_telemetry(man, overlay, tmp)
+            files += plot_telemetry(man, overlay, tmp, close=True)
         outputs.write_figure_record(tmp, digest)
         outputs.publish(tmp, out, clear=clear)
     print(f"{len(files)} figure files written to {out}")

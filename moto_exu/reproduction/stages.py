@@ -303,11 +303,11 @@ def reproduce(out: Path, *, force: bool = False, quick: bool = False) -> int:
     spec = outcome.spec
     track = _stage_track(spec)
     exu = {k.split("-", 1)[1]: v for k, v in inplane.items() if k.startswith("exudyn-")}
-    figs = list(plot_manoeuvre(man, out / "figures", track=track))
-    figs += list(plot_inplane(exu, out / "figures"))
+    figs = list(plot_manoeuvre(man, out / "figures", track=track, close=True))
+    figs += list(plot_inplane(exu, out / "figures", close=True))
     figs += list(plot_engine_comparison(
         inplane["exudyn-reference"], inplane["handwritten-reference"], out / "figures",
-        validation_tolerances(bike)))
+        validation_tolerances(bike), close=True))
     figs += list(plot_road_comparison(road["road"], road["level"], out / "figures"))
     rrd = record_manoeuvre(man, track, out / "moto_exu.rrd", inplane=exu)
     record_manoeuvre(road["road"], road_track, out / "road" / "road_3d.rrd",

@@ -230,9 +230,11 @@ def telemetry_overlay(result, overlay):
     return fig
 
 
-def plot_telemetry(result, overlay, out_dir) -> SavedFigures:
-    """The :func:`telemetry_overlay` figure as telemetry_overlay.png/.svg in out_dir."""
-    return save_figures({"telemetry_overlay": telemetry_overlay(result, overlay)}, out_dir)
+def plot_telemetry(result, overlay, out_dir, close: bool = False) -> SavedFigures:
+    """The :func:`telemetry_overlay` figure as telemetry_overlay.png/.svg in out_dir
+    (``close``: the figure closed once written)."""
+    return save_figures({"telemetry_overlay": telemetry_overlay(result, overlay)}, out_dir,
+                        close=close)
 
 
 # ---------------------------------------------------------------- in-plane (Figs. 7-9)
@@ -376,21 +378,25 @@ def save_figures(figures: dict, out_dir, formats=FORMATS, close: bool = False) -
     return SavedFigures(paths, {} if close else figures)
 
 
-def plot_manoeuvre(result, out_dir, track=None) -> SavedFigures:
+def plot_manoeuvre(result, out_dir, track=None, close: bool = False) -> SavedFigures:
     """Figs. 2 to 6 and the g-g diagram of a ManoeuvreResult as PNG and SVG in out_dir;
-    returns the paths."""
-    return save_figures(manoeuvre_figures(result, track), out_dir)
+    returns the paths (``close``: the figures closed once written)."""
+    return save_figures(manoeuvre_figures(result, track), out_dir, close=close)
 
 
 def plot_engine_comparison(exudyn, handwritten, out_dir,
-                           tolerances: dict | None = None) -> SavedFigures:
-    """The :func:`engine_comparison` figure as engines_comparison.png/.svg in out_dir."""
+                           tolerances: dict | None = None, close: bool = False
+                           ) -> SavedFigures:
+    """The :func:`engine_comparison` figure as engines_comparison.png/.svg in out_dir
+    (``close``: the figure closed once written)."""
     return save_figures({"engines_comparison": engine_comparison(exudyn, handwritten,
-                                                                 tolerances)}, out_dir)
+                                                                 tolerances)}, out_dir,
+                        close=close)
 
 
-def plot_inplane(results: dict, out_dir) -> SavedFigures:
-    """Figs. 7 to 9 of in-plane results (variant name -> InplaneResult) as PNG and SVG."""
+def plot_inplane(results: dict, out_dir, close: bool = False) -> SavedFigures:
+    """Figs. 7 to 9 of in-plane results (variant name -> InplaneResult) as PNG and SVG
+    (``close``: the figures closed once written)."""
     if not isinstance(results, dict):
         results = {results.meta.get("variant", "reference"): results}
-    return save_figures(inplane_figures(results), out_dir)
+    return save_figures(inplane_figures(results), out_dir, close=close)
