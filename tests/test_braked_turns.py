@@ -195,3 +195,33 @@ def test_braking_straight_asks_no_lateral_offset(braked_rider):
     straight running's."""
     torque, senses = braked_rider.braking_offset(40.0, 0.0, BRAKE)
     assert max(abs(torque), np.abs(senses[:braked_rider.lateral]).max()) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def hard_braking(aprilia):
+    """60 m/s, roll 0.6 rad: the steady turn and its straight running."""
+    model, eq, _ = aprilia
+    straight = tm.straight_equilibrium(model, eq, 60.0)
+    return tm.steady_turn(model, 60.0, 0.6, eq, (), straight), straight
+
+
+@pytest.mark.slow
+def test_hard_braking_tops_out_the_rear_shock(aprilia, hard_braking):
+    """441 N m of front brake at 60 m/s and 0.6 rad (12 m/s^2): the rear axle at full
+    extension (measured stroke -0.6 mm), on its stop."""
+    model, eq, _ = aprilia
+    turn, straight = hard_braking
+    braked = tm.braked_turn(model, turn, 441.0, eq, straight)
+    assert not tm.off_the_stops(model, braked.state)
+
+
+@pytest.mark.slow
+def test_a_braked_design_stays_off_the_stops(aprilia, hard_braking):
+    """The design's level there (519 N m on the friction circle: 441 N m) tops the rear out,
+    so the design brakes by half of it (the rear stroke then 4 mm)."""
+    model, eq, law = aprilia
+    turn, straight = hard_braking
+    level = rd.braked_level(model.layout, 519.0, 0.6)
+    d = rd._braked_design(model, eq, 60.0, law, 0.6, 519.0, rd.Weights(), rd.RIDER_DT,
+                          straight, {(60.0, 0.6): turn})
+    assert d.brake_front == pytest.approx(0.5 * level, rel=1e-12)

@@ -60,6 +60,7 @@ from moto_exu.multibody.trim import (
     Straight,
     Trim,
     braked_turn,
+    off_the_stops,
     steady_turn,
     straight_equilibrium,
     turn_kind,
@@ -386,14 +387,14 @@ def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
     at lower rolls, first guesses; ``straight``: the straight running on elastic tyres when
     already solved), with the speed law's speed feedback closed. With ``brake_front`` (N m)
     about the quasi-steady braked turn instead (frozen in time: its shift along the path is
-    not neutral; ``turn``: the steady turn there when already solved; ``braked_near``: a
-    braked turn at a lower roll, the first guess)."""
+    not neutral; ``turn``: the steady turn there, or this braked turn, when already solved;
+    ``braked_near``: a braked turn at a lower roll, the first guess)."""
     trim = None
     if roll == 0.0 and not brake_front:
         s0, yaw = _straight(model, eq, speed, straight), 0.0
     else:
         trim = turn or steady_turn(model, speed, roll, eq, near, straight)
-        if brake_front:
+        if brake_front and trim.brake_front != brake_front:
             trim = braked_turn(model, trim, brake_front, eq, straight, braked_near)
         s0, yaw = trim.state, -trim.yaw_rate  # about the engine's up
     masses = body_masses(model.layout)
@@ -649,9 +650,10 @@ def _braked_row(model, eq, speed, law, rolls, brake_front, weights, dt, straight
 def _braked_design(model, eq, speed, law, roll, brake_front, weights, dt, straight, known,
                    near: Trim | None = None) -> LateralDesign | None:
     """The design about the braked turn at (speed, roll) braked by :func:`braked_level`, or
-    by half of it (up to :data:`BRAKED_HALVINGS` times) where that turn is not found (the
-    rear shock topped out, a kink of the model where no linearisation holds); None where
-    the level is 0 N m or no turn is found."""
+    by half of it (up to :data:`BRAKED_HALVINGS` times) where that turn is not found or has
+    a suspension at its top-out stop (:func:`moto_exu.multibody.trim.off_the_stops`: a kink
+    of the model, where no linearisation holds beyond the stop); None where the level is
+    0 N m or no such turn is found."""
     level = braked_level(model.layout, brake_front, roll)
     if level <= 0.0:
         return None
@@ -659,10 +661,13 @@ def _braked_design(model, eq, speed, law, roll, brake_front, weights, dt, straig
     known.setdefault((speed, roll), turn)
     for k in range(BRAKED_HALVINGS + 1):
         try:
-            d = design_at(model, eq, speed, law, roll, weights, dt, (), straight,
-                          level * 0.5 ** k, turn, near)
+            braked = braked_turn(model, turn, level * 0.5 ** k, eq, straight, near)
         except TrimError:
             continue
-        return dataclasses.replace(d, offset_torque=d.trim.steer_torque - turn.steer_torque,
-                                   offset_senses=d.trim.senses - turn.senses)
+        if not off_the_stops(model, braked.state):
+            continue
+        d = design_at(model, eq, speed, law, roll, weights, dt, (), straight,
+                      braked.brake_front, braked)
+        return dataclasses.replace(d, offset_torque=braked.steer_torque - turn.steer_torque,
+                                   offset_senses=braked.senses - turn.senses)
     return None

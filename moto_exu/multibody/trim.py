@@ -28,7 +28,7 @@ from scipy.optimize import root
 
 from moto_exu.multibody import configuration as conf
 from moto_exu.multibody import contact
-from moto_exu.multibody.engine import BODIES, BikeModel, State, straight_running
+from moto_exu.multibody.engine import BODIES, BikeModel, State, straight_running, strokes
 from moto_exu.multibody.equations import (
     ALONG_MOTION,
     Equations,
@@ -451,6 +451,15 @@ def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
                 steer_torque=float(model.inputs["steer_torque"]), drive_torque=0.0, state=s,
                 senses=reading.senses(reading.com, course), residual=worst, unknowns=y,
                 brake_front=brake_front, deceleration=-solver.rate(y) * turn.speed)
+
+
+def off_the_stops(model: BikeModel, state: State) -> bool:
+    """Both suspensions compressed from full extension at ``state`` (the fork's and the rear
+    axle's strokes > 0, :func:`moto_exu.multibody.engine.strokes`): off the top-out stops,
+    where the model is smooth (the model's current configuration is set to the state)."""
+    model.mbs.systemData.SetODE2Coordinates(list(state.q),
+                                            configuration=exu.ConfigurationType.Current)
+    return all(not stroke <= 0.0 for stroke in strokes(model))
 
 
 class Straight(NamedTuple):
