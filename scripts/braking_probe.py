@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import time
 
 import numpy as np
@@ -43,50 +42,8 @@ from moto_exu.multibody.equations import Equations
 from moto_exu.multibody.follow import as_ridden, ride_manoeuvre, rider_for
 from moto_exu.multibody.motorcycle import motorcycle_layout
 from moto_exu.multibody.ride import RideFailure
-from moto_exu.multibody.senses import body_masses, read_state
 from moto_exu.multibody.speed_law import SpeedLaw
-
-INPUTS = ("drive_torque", "brake_front", "brake_rear")
-EPS_SCALE = 0.01  # 1/s per unit of the unknown that replaces the drive torque
-
-
-class BrakedTurn(trim._FreeTurn):
-    """A steady turn's unknowns with the drive slot as eps; ``torques`` (drive, front
-    brake, rear brake, N m) given."""
-
-    torques = (0.0, 0.0, 0.0)
-
-    def state(self, y):
-        s = super().state(y)
-        for name, value in zip(INPUTS, self.torques, strict=True):
-            self.model.inputs[name] = value
-        return s
-
-    def residual(self, y):
-        model, nq = self.model, self.q_index.size
-        s = self.state(y)
-        omega, eps = float(y[nq + 2]), EPS_SCALE * float(y[nq + 5])
-        target = eps * s.v
-        for name in model.nodes:
-            idx = model.coordinates(name)[:3]
-            target[idx] += trim._about_up(-omega, s.v[idx])
-        sigma = np.array([w.tyre.sigma for w in (model.layout.rear_wheel,
-                                                 model.layout.front_wheel)])
-        force = self.eq.rates(s)[self.z] * sigma / self.speed / self.loads
-        return np.concatenate([self.accelerations(s) - target, self.eq.constraints(s), force])
-
-
-def braked_turn(model, eq, steady: trim.Trim, straight, torques):
-    """(Trim at the braked state, eps 1/s, largest residual) from the steady turn."""
-    q = BrakedTurn(model, eq, steady.speed, steady.roll, straight)
-    q.torques = tuple(torques)
-    y0 = steady.unknowns.copy()
-    y0[q.q_index.size + 5] = 0.0
-    q.guess = lambda near, y0=y0: y0
-    y, s, worst = q.solve([])
-    out = dataclasses.replace(steady, state=s, steer_torque=float(model.inputs["steer_torque"]),
-                              yaw_rate=float(y[q.q_index.size + 2]), unknowns=y)
-    return out, EPS_SCALE * float(y[q.q_index.size + 5]), worst
+from moto_exu.multibody.turn import TrimError
 
 
 def _setup():
@@ -103,19 +60,6 @@ def _turns(model, eq, speed, roll):
     return straight, near
 
 
-def _designed_about(braked):
-    """The rider module's steady turn replaced by ``braked`` while one design is made."""
-    real = rd.steady_turn
-
-    class Swap:
-        def __enter__(self):
-            rd.steady_turn = lambda *a, **k: braked
-
-        def __exit__(self, *exc):
-            rd.steady_turn = real
-    return Swap()
-
-
 def gains(a) -> None:
     """The steady and the braked design at one point; the steady gains on the braked model."""
     bike, model, eq = _setup()
@@ -123,21 +67,20 @@ def gains(a) -> None:
     law = SpeedLaw.of(model.layout, ip.ctrl_kp, ip.ctrl_kd, rear_grip=ip.ctrl_rear_grip)
     straight, near = _turns(model, eq, a.speed, a.roll)
     d0 = rd.design_at(model, eq, a.speed, law, a.roll, near=near[:-1], straight=straight)
-    braked, eps, worst = braked_turn(model, eq, near[-1], straight, (0.0, a.brake, 0.0))
-    print(f"braked turn: residual {worst:.1e}, deceleration {-eps * a.speed:.2f} m/s^2, "
-          f"steering torque {braked.steer_torque:.2f} N m (steady {near[-1].steer_torque:.2f})")
-    tol, rd.INVARIANCE_TOL = rd.INVARIANCE_TOL, math.inf  # frozen time: not neutral
-    with _designed_about(braked):
-        d1 = rd.design_at(model, eq, a.speed, law, a.roll, near=near[:-1], straight=straight)
-    rd.INVARIANCE_TOL = tol
+    braked = trim.braked_turn(model, near[-1], a.brake, eq, straight)
+    print(f"braked turn: residual {braked.residual:.1e}, deceleration "
+          f"{braked.deceleration:.2f} m/s^2, steering torque {braked.steer_torque:.2f} N m "
+          f"(steady {near[-1].steer_torque:.2f})")
+    d1 = rd.design_at(model, eq, a.speed, law, a.roll, straight=straight, turn=braked)
     print(f"{'sense':24s} {'steady':>10s} {'braked':>10s}")
     for name, g0, g1 in zip(d0.names[:8], d0.gains, d1.gains, strict=False):
         print(f"{name:24s} {g0:10.4g} {g1:10.4g}")
     for label, d in (("steady", d0), ("braked", d1)):
         ev = np.linalg.eigvals(d.A_open)
         print(f"open loop, {label}: least stable {ev[np.argmax(ev.real)]:.3f} 1/s")
+    K = (d0.gains @ d1.C)[None, :]  # the steady gains on the senses, in d1's state basis
     print("steady gains on the braked model: closed loop's largest |eigenvalue| "
-          f"{np.abs(np.linalg.eigvals(d1.Ad - d1.Bd @ d0.K)).max():.4f} (discrete, > 1 unstable)")
+          f"{np.abs(np.linalg.eigvals(d1.Ad - d1.Bd @ K)).max():.4f} (discrete, > 1 unstable)")
 
 
 def _sensitivity_tables(model, eq, rider, step=20.0):
@@ -153,15 +96,15 @@ def _sensitivity_tables(model, eq, rider, step=20.0):
             for j, roll in enumerate(t.rolls):
                 steady = trim.steady_turn(model, float(speed), float(roll), eq, near, straight)
                 near.append(steady)
-                torques = [steady.drive_torque, 0.0, 0.0]
-                torques[k] += step
-                braked, _, worst = braked_turn(model, eq, steady, straight, torques)
-                if not worst < trim.TRIM_TOL:
-                    raise SystemExit(f"braked turn failed at {speed} m/s, {roll} rad")
-                r = read_state(model, eq, braked.state, body_masses(model.layout))
-                course = math.atan2(r.velocity[1], r.velocity[0])
+                drive, front, rear = (steady.drive_torque + step * (k == 0), step * (k == 1),
+                                      step * (k == 2))
+                try:
+                    braked = trim.braked_turn(model, steady, front, eq, straight, drive=drive,
+                                              brake_rear=rear)
+                except TrimError as exc:
+                    raise SystemExit(str(exc)) from None
                 dtau[i, j] = (braked.steer_torque - steady.steer_torque) / step
-                dsen[i, j] = (r.senses(r.com, course) - steady.senses) / step
+                dsen[i, j] = (braked.senses - steady.senses) / step
         table = rd.FeedforwardTable(t.speeds, t.rolls, dtau, 0 * dtau, 0 * dtau, dsen,
                                     t.lateral)
         out.append(table.splines())
@@ -199,11 +142,11 @@ def _braked_designs(brake: float):
         if roll == 0.0:
             return real(model, eq, speed, law, roll, weights, dt, near, straight)
         steady = trim.steady_turn(model, speed, roll, eq, near, straight)
-        braked, _, worst = braked_turn(model, eq, steady, straight, (0.0, brake, 0.0))
-        if not worst < trim.TRIM_TOL:  # (the largest rolls at high speed): the steady one
+        try:
+            braked = trim.braked_turn(model, steady, brake, eq, straight)
+        except TrimError:  # (the largest rolls at high speed): the steady one
             return real(model, eq, speed, law, roll, weights, dt, near, straight)
-        with _designed_about(braked):
-            d = real(model, eq, speed, law, roll, weights, dt, near, straight)
+        d = real(model, eq, speed, law, roll, weights, dt, near, straight, braked)
         model.inputs["brake_front"] = 0.0
         return dataclasses.replace(d, trim=steady)
     return design_at
@@ -214,7 +157,7 @@ def ride(a) -> None:
     bike, model, eq = _setup()
     man = ManoeuvreResult.load(a.plan)
     if a.mode == "designs":
-        rd.design_at, rd.INVARIANCE_TOL = _braked_designs(a.brake), math.inf
+        rd.design_at = _braked_designs(a.brake)
     clock = time.process_time()
     rider = rider_for(model, bike, as_ridden(man), braked_designs=a.mode == "schedule")
     print(f"rider: {time.process_time() - clock:.0f} s CPU", flush=True)

@@ -380,22 +380,21 @@ def _motion_directions(model: BikeModel, s0: State, yaw_rate: float, masses) -> 
 
 def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
               roll: float = 0.0, weights: Weights = Weights(), dt: float = RIDER_DT,
-              near=(), straight: Straight | None = None, brake_front: float = 0.0,
-              turn: Trim | None = None, braked_near: Trim | None = None) -> LateralDesign:
+              near=(), straight: Straight | None = None, turn: Trim | None = None
+              ) -> LateralDesign:
     """The steering design at ``speed`` (m/s) and ``roll`` (rad, >= 0) from the engine's
     linearisation about straight running or the steady turn there (``near``: turns solved
     at lower rolls, first guesses; ``straight``: the straight running on elastic tyres when
-    already solved), with the speed law's speed feedback closed. With ``brake_front`` (N m)
-    about the quasi-steady braked turn instead (frozen in time: its shift along the path is
-    not neutral; ``turn``: the steady turn there, or this braked turn, when already solved;
-    ``braked_near``: a braked turn at a lower roll, the first guess)."""
-    trim = None
-    if roll == 0.0 and not brake_front:
+    already solved), with the speed law's speed feedback closed. ``turn``: the turn to
+    design about when already solved, a steady one or a quasi-steady braked one
+    (:func:`moto_exu.multibody.trim.braked_turn`: frozen in time, its shift along the path
+    is not neutral; the model's inputs must hold its torques, as ``braked_turn`` leaves
+    them)."""
+    trim = turn
+    if turn is None and roll == 0.0:
         s0, yaw = _straight(model, eq, speed, straight), 0.0
     else:
         trim = turn or steady_turn(model, speed, roll, eq, near, straight)
-        if brake_front and trim.brake_front != brake_front:
-            trim = braked_turn(model, trim, brake_front, eq, straight, braked_near)
         s0, yaw = trim.state, -trim.yaw_rate  # about the engine's up
     masses = body_masses(model.layout)
     lin = linearise(model, s0, eq, yaw_rate=yaw, inputs=("steer_torque", "drive_torque"))
@@ -413,7 +412,8 @@ def design_at(model: BikeModel, eq: Equations, speed: float, law: SpeedLaw,
     A_open = basis.T @ lin.A @ basis
     A = A_open - law.speed_gain * np.outer(basis.T @ lin.B[:, 1], speed_row)
     neutral = motion[:, :3]
-    if not brake_front and np.abs(lin.A @ neutral).max() > INVARIANCE_TOL * \
+    frozen = trim is not None and trim.brake_front > 0.0  # a braked turn: no equilibrium
+    if not frozen and np.abs(lin.A @ neutral).max() > INVARIANCE_TOL * \
             np.abs(lin.A).max() * np.abs(neutral).max():
         raise RiderError(f"{model.layout.name}: the spins and the shift along the path are "
                          f"not neutral at {speed} m/s, roll {roll} rad")
@@ -666,8 +666,7 @@ def _braked_design(model, eq, speed, law, roll, brake_front, weights, dt, straig
             continue
         if not off_the_stops(model, braked.state):
             continue
-        d = design_at(model, eq, speed, law, roll, weights, dt, (), straight,
-                      braked.brake_front, braked)
+        d = design_at(model, eq, speed, law, roll, weights, dt, (), straight, braked)
         return dataclasses.replace(d, offset_torque=braked.steer_torque - turn.steer_torque,
                                    offset_senses=braked.senses - turn.senses)
     return None

@@ -365,21 +365,20 @@ class _FreeTurn(_Constrained):
 
 
 class _BrakedTurn(_FreeTurn):
-    """A steady turn's motion decelerating under a front brake torque, frozen in time (a
+    """A steady turn's motion decelerating under given torques, frozen in time (a
     quasi-steady braked turn, docs/rider.md): the same curvature with every velocity scaled
     by U(t) / U, so every coordinate's acceleration is the steady turn's plus eps v (eps =
     U' / U, 1/s); the unknowns are the steady turn's with eps in place of the drive torque
-    (the drive off, the front brake given)."""
+    (``torques``: the drive, front and rear brake torques, N m, given)."""
 
-    def __init__(self, model: BikeModel, eq: Equations, turn: Trim, brake_front: float,
+    def __init__(self, model: BikeModel, eq: Equations, turn: Trim, torques: dict,
                  straight: Straight):
         super().__init__(model, eq, turn.speed, turn.roll, straight)
-        self.brake_front = brake_front
+        self.torques = torques
 
     def state(self, y: np.ndarray) -> State:
         s = super().state(y)
-        self.model.inputs.update(drive_torque=0.0, brake_front=self.brake_front,
-                                 brake_rear=0.0)
+        self.model.inputs.update(self.torques)
         return s
 
     def rate(self, y: np.ndarray) -> float:
@@ -393,35 +392,45 @@ class _BrakedTurn(_FreeTurn):
         return r
 
 
-def _rate_guess(layout, turn: Trim, brake_front: float) -> float:
-    """eps (1/s) of the whole mass decelerated by the brake and the resistances the steady
-    turn's drive held, over the wheels' unloaded radii (a first guess)."""
-    force = brake_front / (layout.front_wheel.radius + layout.front_wheel.crown) \
-        + turn.drive_torque / (layout.rear_wheel.radius + layout.rear_wheel.crown)
+def _rate_guess(layout, turn: Trim, torques: dict) -> float:
+    """eps (1/s) of the whole mass decelerated by the brakes and the resistances the steady
+    turn's drive held, less the drive, over the wheels' unloaded radii (a first guess)."""
+    front = layout.front_wheel.radius + layout.front_wheel.crown
+    rear = layout.rear_wheel.radius + layout.rear_wheel.crown
+    force = torques["brake_front"] / front \
+        + (turn.drive_torque - torques["drive_torque"] + torques["brake_rear"]) / rear
     return -force / (layout.mass() * turn.speed)
 
 
 def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
                 eq: Equations | None = None, straight: Straight | None = None,
-                near: Trim | None = None) -> Trim:
+                near: Trim | None = None, *, drive: float = 0.0, brake_rear: float = 0.0
+                ) -> Trim:
     """The quasi-steady braked turn of an elastic-tyre ``model`` at the speed, roll and
     curvature of the steady ``turn`` (:func:`steady_turn`), with the front brake torque
-    ``brake_front`` (N m) and the drive off: its state, steering torque and deceleration
-    (frozen in time, not an equilibrium; docs/rider.md). From ``near`` (a braked turn at the
-    same speed and a lower roll, re-leaned) when given, else from the steady turn; where
-    Gauss-Newton does not converge from there, by continuation in the brake from an eighth
-    of it (:data:`BRAKE_HALVINGS`); TrimError if it still does not."""
+    ``brake_front`` (N m; ``drive`` and ``brake_rear``, N m, default off): its state,
+    steering torque and deceleration (frozen in time, not an equilibrium; docs/rider.md).
+    From ``near`` (a braked turn at the same speed and a lower roll, re-leaned) when given,
+    else from the steady turn; where Gauss-Newton does not converge from there, by
+    continuation in the brakes from an eighth of them (:data:`BRAKE_HALVINGS`); TrimError
+    if it still does not."""
     if turn_kind(model) != "elastic":
         raise TrimError(f"{model.layout.name}: braked turns need elastic tyres")
     eq = eq or Equations(model)
     straight = straight or straight_equilibrium(model, eq, turn.speed)
 
-    def attempt(level: float, y0: np.ndarray, from_steady: bool):
-        solver = _BrakedTurn(model, eq, turn, level, straight)
-        guess = y0.copy()
-        if from_steady:  # the drive torque's slot becomes eps: Newton's law's estimate
-            guess[solver.q_index.size + 5] = _rate_guess(model.layout, turn, level) \
+    def attempt(share: float, start):
+        """Solve with the brakes times ``share`` from ``start``: None (the steady turn, eps
+        from Newton's law), a Trim (a neighbour, re-leaned) or unknowns."""
+        torques = {"drive_torque": drive, "brake_front": share * brake_front,
+                   "brake_rear": share * brake_rear}
+        solver = _BrakedTurn(model, eq, turn, torques, straight)
+        if start is None:
+            guess = turn.unknowns.copy()
+            guess[solver.q_index.size + 5] = _rate_guess(model.layout, turn, torques) \
                 / BRAKED_RATE
+        else:
+            guess = solver.guess([start]) if isinstance(start, Trim) else start.copy()
         solver.guess = lambda near: guess
         try:
             return (solver, *solver.solve(()))
@@ -430,14 +439,13 @@ def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
 
     worst = math.inf
     if near is not None and abs(near.roll) > LEANED:
-        solver = _BrakedTurn(model, eq, turn, brake_front, straight)
-        solver, y, s, worst = attempt(brake_front, solver.guess([near]), False)
+        solver, y, s, worst = attempt(1.0, near)
     if not worst < TRIM_TOL:
-        solver, y, s, worst = attempt(brake_front, turn.unknowns, True)
-    if not worst < TRIM_TOL:  # continuation in the brake: T / 2^k up to T
-        y = turn.unknowns
+        solver, y, s, worst = attempt(1.0, None)
+    if not worst < TRIM_TOL:  # continuation in the brakes: 1 / 2^k of them up to all
+        y = None
         for k in range(BRAKE_HALVINGS, -1, -1):
-            solver, y, s, worst = attempt(brake_front * 0.5 ** k, y, k == BRAKE_HALVINGS)
+            solver, y, s, worst = attempt(0.5 ** k, y)
             if not worst < TRIM_TOL:
                 break
     if not worst < TRIM_TOL:
@@ -448,7 +456,7 @@ def braked_turn(model: BikeModel, turn: Trim, brake_front: float,
     course = math.atan2(reading.velocity[1], reading.velocity[0])
     return Trim(speed=turn.speed, roll=turn.roll, steer=reading.steer,
                 sideslip=wrap(reading.heading - course), yaw_rate=reading.yaw_rate,
-                steer_torque=float(model.inputs["steer_torque"]), drive_torque=0.0, state=s,
+                steer_torque=float(model.inputs["steer_torque"]), drive_torque=drive, state=s,
                 senses=reading.senses(reading.com, course), residual=worst, unknowns=y,
                 brake_front=brake_front, deceleration=-solver.rate(y) * turn.speed)
 
