@@ -1,5 +1,6 @@
 """Session-wide test settings and shared solves: compiled problem functions go to a
-temporary cache; the main job's Table 2 sweep (with its reference lap) is solved once."""
+temporary cache; the main job's Table 2 sweep (with its reference lap) is solved once; the
+reference motorcycle's multibody engine is built once per test module."""
 
 import dataclasses
 import os
@@ -47,3 +48,20 @@ def terminal_sigint():
     old = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, old)
+
+
+@pytest.fixture(scope="module")
+def aprilia():
+    """The reference motorcycle on elastic tyres, with aerodynamics and the chain, built with
+    the steer and drive inputs: (model, Equations, its speed law)."""
+    from moto_exu.multibody.engine import build
+    from moto_exu.multibody.equations import Equations
+    from moto_exu.multibody.motorcycle import motorcycle_layout
+    from moto_exu.multibody.speed_law import SpeedLaw
+    from moto_exu.params.motorcycle import load_bike
+
+    bike = load_bike("aprilia_250_1998")
+    model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
+    law = SpeedLaw.of(model.layout, bike.inplane.ctrl_kp, bike.inplane.ctrl_kd,
+                      rear_grip=bike.inplane.ctrl_rear_grip)
+    return model, Equations(model), law

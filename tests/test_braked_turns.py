@@ -16,25 +16,12 @@ import pytest
 
 from moto_exu.multibody import rider as rd
 from moto_exu.multibody import trim as tm
-from moto_exu.multibody.engine import build
-from moto_exu.multibody.equations import Equations
 from moto_exu.multibody.follow import hardest_front_brake
-from moto_exu.multibody.motorcycle import motorcycle_layout
 from moto_exu.multibody.senses import WHEELS
-from moto_exu.multibody.speed_law import SpeedLaw
 from moto_exu.params.motorcycle import load_bike
 
 SPEED = 40.0  # m/s
 BRAKE = 200.0  # N m
-
-
-@pytest.fixture(scope="module")
-def aprilia():
-    bike = load_bike("aprilia_250_1998")
-    model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
-    law = SpeedLaw.of(model.layout, bike.inplane.ctrl_kp, bike.inplane.ctrl_kd,
-                      rear_grip=bike.inplane.ctrl_rear_grip)
-    return model, Equations(model), law
 
 
 @pytest.fixture(scope="module")

@@ -371,16 +371,6 @@ def test_braking_straight_tracks_the_speed(model, rider):
 
 # ---------------------------------------------------------------- the reference motorcycle
 
-@pytest.fixture(scope="module")
-def aprilia():
-    """The reference motorcycle on elastic tyres, with aerodynamics and the chain."""
-    bike = load_bike("aprilia_250_1998")
-    model = build(motorcycle_layout(bike), steer_input=True, drive_input=True)
-    law = SpeedLaw.of(model.layout, bike.inplane.ctrl_kp, bike.inplane.ctrl_kd,
-                         rear_grip=bike.inplane.ctrl_rear_grip)
-    return model, Equations(model), law
-
-
 def test_elastic_turn_is_odd_in_roll(aprilia):
     model, eq, _ = aprilia
     right, left = (tm.steady_turn(model, 30.0, phi, eq) for phi in (0.3, -0.3))
